@@ -1,0 +1,5 @@
+"""``python -m lawden`` runs the command-line interface."""
+
+from lawden.cli import main
+
+main()

@@ -1,0 +1,1 @@
+"""lawden.debris."""
