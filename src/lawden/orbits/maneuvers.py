@@ -82,6 +82,21 @@ def plane_change_dv(v: ArrayLike, dinc: ArrayLike) -> np.ndarray | float:
     return (2.0 * np.asarray(v, dtype=float) * np.sin(0.5 * np.abs(np.asarray(dinc, dtype=float))))[()]
 
 
+def plane_angle(inc1: ArrayLike, raan1: ArrayLike, inc2: ArrayLike, raan2: ArrayLike) -> np.ndarray | float:
+    """Angle between two orbital planes [rad] given their inclinations and RAANs [rad].
+
+    ``cos(theta) = cos i1 cos i2 + sin i1 sin i2 cos(raan2 - raan1)`` (spherical law of
+    cosines; Vallado 2013 §6.4), evaluated as ``atan2(|w1 x w2|, w1 . w2)`` with the unit
+    angular-momentum vectors ``w = (sin i sin raan, -sin i cos raan, cos i)`` so that small
+    angles keep full precision.
+    """
+    i1, o1, i2, o2 = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (inc1, raan1, inc2, raan2)))
+    w1 = np.stack([np.sin(i1) * np.sin(o1), -np.sin(i1) * np.cos(o1), np.cos(i1)], axis=-1)
+    w2 = np.stack([np.sin(i2) * np.sin(o2), -np.sin(i2) * np.cos(o2), np.cos(i2)], axis=-1)
+    cr = np.linalg.norm(np.cross(w1, w2), axis=-1)
+    return np.arctan2(cr, np.einsum("...i,...i->...", w1, w2))[()]
+
+
 __all__ = [
     "vis_viva",
     "tsiolkovsky_dv",
@@ -89,4 +104,5 @@ __all__ = [
     "hohmann",
     "combined_burn_dv",
     "plane_change_dv",
+    "plane_angle",
 ]
