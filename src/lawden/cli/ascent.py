@@ -1,7 +1,111 @@
-"""``lawden ascent``: command group (filled by its application)."""
+"""``lawden ascent``: minimum-propellant flight of a launcher upper stage (Cerf 2012, Part 1).
+
+Heavy imports (heyoka, scipy, matplotlib) happen inside the commands.
+"""
 
 from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
 
 import typer
 
 app = typer.Typer(no_args_is_help=True)
+
+
+def _plot(result, path: Path) -> None:
+    """Figures of a solution: the plotting module's when present, else a 4-panel summary."""
+    try:
+        from lawden.plotting import ascent as pa  # type: ignore[attr-defined]
+
+        fn = getattr(pa, "plot_result", None) or getattr(pa, "plot_solution", None)
+        if fn is not None:
+            fn(result, path)
+            return
+    except ImportError:
+        pass
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from lawden.ascent.models import thrust_direction_polar
+    from lawden.ascent.verify import sample, switching_profile
+
+    sol = result.solution
+    t, z, u = sample(sol, n=800)
+    _, S, _ = switching_profile(sol, n=800)
+    s = sol.scaled
+    zs = np.ascontiguousarray(np.vstack([np.concatenate([zz[:5] / np.array([s.L, 1, s.V, 1, s.M]), zz[5:]])
+                                         for zz in z]).T)
+    fig, ax = plt.subplots(5, 1, figsize=(7, 11), sharex=True)
+    ax[0].plot(t, (z[:, 0] - result.r_earth_m) / 1e3)
+    ax[0].set_ylabel("altitude [km]")
+    ax[1].plot(t, z[:, 2])
+    ax[1].set_ylabel("speed [m/s]")
+    ax[2].plot(t, np.degrees(z[:, 3]))
+    ax[2].set_ylabel("flight-path angle [deg]")
+    ax[3].plot(t, np.degrees(thrust_direction_polar(zs)) * np.where(u > 0.5, 1.0, np.nan))
+    ax[3].set_ylabel("thrust angle\nto velocity [deg]")
+    ax[4].plot(t, S)
+    ax[4].axhline(0.0, color="k", lw=0.5)
+    ax[4].set_ylabel("switching fn [kg/s]")
+    ax[4].set_xlabel("time [s]")
+    fig.suptitle(f"{result.problem_name}: {result.final_mass_kg:.1f} kg ({result.kind})")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+@app.command("solve")
+def solve_cmd(
+    case: Annotated[Path, typer.Argument(help="TOML case file (see examples/ascent/).")],
+    route: Annotated[str | None, typer.Option("--route", help="auto | impulsive | flat-earth (default: the case's, else auto).")] = None,
+    json_out: Annotated[Path | None, typer.Option("--json", help="Write the result as JSON to this file.")] = None,
+    plot: Annotated[Path | None, typer.Option("--plot", help="Write the trajectory figures (PNG) to this file.")] = None,
+) -> None:
+    """Solve an upper-stage case from scratch and print a summary."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from lawden.ascent.case import load_case
+    from lawden.ascent.solve import ROUTES, solve
+    from lawden.errors import InvalidInputError
+
+    problem, opts = load_case(case)
+    route = route or opts.get("route", "auto")
+    if route not in ROUTES:
+        raise InvalidInputError("--route", route, "one of " + ", ".join(ROUTES))
+    console = Console()
+    with console.status(f"solving {problem.name} ({route})", spinner="dots"):
+        res = solve(problem, route=route)
+    tab = Table(title=f"lawden ascent: {problem.name}", show_header=False)
+    tab.add_column(style="bold")
+    tab.add_column()
+    for k, v in res.summary_rows():
+        if k in ("bi_impulse", "free_final_time_stationary_point", "final_time_local_optimum",
+                 "final_time_continuation"):
+            continue
+        tab.add_row(k, v)
+    console.print(tab)
+    for k in ("free_final_time_stationary_point", "final_time_local_optimum", "bi_impulse"):
+        if k in res.alternatives:
+            a = res.alternatives[k]
+            txt = ", ".join(f"{n}={v:.6g}" if isinstance(v, float) else f"{n}={v}" for n, v in a.items()
+                            if n not in ("verification", "switch_times_s"))
+            console.print(f"[dim]{k}: {txt}[/dim]")
+    if json_out is not None:
+        json_out.write_text(res.to_json())
+        console.print(f"JSON written to {json_out}")
+    if plot is not None:
+        if res.solution is None:
+            console.print("[yellow]no solution to plot[/yellow]")
+        else:
+            _plot(res, plot)
+            console.print(f"figure written to {plot}")
+    if not res.success:
+        raise typer.Exit(code=1)
+
+
+__all__ = ["app"]

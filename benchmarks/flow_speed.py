@@ -1,0 +1,107 @@
+"""Flow speed of the Pontryagin engine on the SSO round-Earth extremal (Cerf 2012, Table 8 row 1).
+
+Prints: compile time (model + plain integrator + cfuncs, and the STM integrator), warm flows
+per second at tol 1e-12, the cost of one flow with its full STM (10x10 + dzf/dparams) relative
+to a plain flow, and a peer measured in the same run: scipy's DOP853 on the same compiled RHS
+with an event on the switching function (rtol = atol = 1e-12).
+
+Run: ``/tmp/venv/bin/python benchmarks/flow_speed.py`` (targets: >= 1000 flows/s warm,
+STM flow <= 3x plain, compile <= 3 s).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+T0 = time.perf_counter()
+from lawden.ascent.models import PolarScaling, polar_model  # noqa: E402
+from lawden.pmp import Flow  # noqa: E402
+
+T_IMPORT = time.perf_counter() - T0
+
+REF = Path(__file__).resolve().parents[1] / "tests" / "reference" / "sso_tf3183.json"
+
+
+def setup():
+    ref = json.loads(REF.read_text())
+    RE, mu = 6378.137e3, 3.986e14
+    r0 = RE + 200e3
+    ps = PolarScaling.from_si(r0, mu, 40000.0)
+    x0 = ps.state_to_scaled([r0, 0.0, 5500.0, math.radians(2.0), 40000.0])
+    c = ref["costate0_scaled"]
+    z0 = np.r_[x0, c["lam_r"], c["lam_phi"], c["lam_v"], c["lam_gamma"], c["lam_m"]]
+    return ps, z0, ps.params_to_scaled(180e3, 450 * 9.80665), ps.time_to_scaled(ref["tf_s"])
+
+
+def timeit(fn, min_time=2.0, min_n=20):
+    fn()
+    n, t = 0, time.perf_counter()
+    while n < min_n or time.perf_counter() - t < min_time:
+        fn()
+        n += 1
+    return (time.perf_counter() - t) / n
+
+
+def dop853_flow(model, z0, tf, p):
+    """Peer: scipy DOP853 arc by arc with a terminal event on S."""
+    z, t, u = z0, 0.0, 1.0 if model.switching_fn(z0, p)[0] > 0 else 0.0
+
+    def ev(_t, y):
+        return model.switching_fn(y, p)[0]
+
+    ev.terminal = True
+    while True:
+        sol = solve_ivp(lambda _t, y, u=u: model.rhs_fn(y, p, u), (t, tf), z, method="DOP853",
+                        rtol=1e-12, atol=1e-12, events=ev)
+        z, t = sol.y[:, -1], sol.t[-1]
+        if sol.status != 1 or t >= tf:
+            return z
+        u = 1.0 - u
+        # step off the root so the event does not retrigger immediately
+        z = solve_ivp(lambda _t, y, u=u: model.rhs_fn(y, p, u), (t, t + 1e-9), z, method="DOP853",
+                      rtol=1e-12, atol=1e-12).y[:, -1]
+        t += 1e-9
+
+
+def main():
+    ps, z0, p, tf = setup()
+    t = time.perf_counter()
+    m = polar_model()
+    plain = Flow(m, tol=1e-12)
+    plain.compile()
+    t_compile_plain = time.perf_counter() - t
+    t = time.perf_counter()
+    stm = Flow(m, tol=1e-12, stm=True)
+    stm.compile()
+    t_compile_stm = time.perf_counter() - t
+
+    r = plain(0.0, z0, tf, p)
+    rs = stm(0.0, z0, tf, p)
+    assert r.structure == "101" and np.allclose(r.zf, rs.zf, rtol=1e-10, atol=1e-12)
+    dt_plain = timeit(lambda: plain(0.0, z0, tf, p))
+    dt_stm = timeit(lambda: stm(0.0, z0, tf, p))
+    dt_peer = timeit(lambda: dop853_flow(m, z0, tf, p), min_time=2.0, min_n=3)
+    z_peer = dop853_flow(m, z0, tf, p)
+
+    print("SSO round-Earth extremal, tf = 3183.2 s, structure burn-coast-burn, tol 1e-12")
+    print(f"  final mass {r.zf[4] * ps.scaling.mass:.3f} kg, arcs "
+          + ", ".join(f"{ps.time_to_si(a.duration):.2f} s" for a in r.arcs)
+          + f", Taylor steps {r.nsteps} (plain) / {rs.nsteps} (STM)")
+    print(f"import lawden.pmp + ascent.models     : {T_IMPORT:7.3f} s")
+    print(f"compile: model + plain flow + cfuncs  : {t_compile_plain:7.3f} s")
+    print(f"compile: STM flow (var_ode_sys)       : {t_compile_stm:7.3f} s")
+    print(f"compile total                          : {t_compile_plain + t_compile_stm:7.3f} s   (target <= 3 s)")
+    print(f"plain flow (warm)                      : {dt_plain * 1e6:9.1f} us -> {1 / dt_plain:8.0f} flows/s (target >= 1000)")
+    print(f"flow with full STM + dzf/dparams       : {dt_stm * 1e6:9.1f} us -> ratio {dt_stm / dt_plain:5.2f} x plain (target <= 3)")
+    print(f"peer scipy DOP853 + event on S         : {dt_peer * 1e6:9.1f} us -> lawden plain is {dt_peer / dt_plain:6.1f} x faster")
+    print(f"  |zf(DOP853) - zf(lawden)|_inf        : {np.max(np.abs(z_peer - r.zf)):.2e} (scaled units)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,143 @@
+"""Trade-study throughput (issue 8): serial vs 2 local workers vs warm-started, and a catalog table.
+
+Prints, for a 200-case sweep of the upper stage (thrust x Isp, Cerf 2012 case 1 base):
+
+* wall time serial (cold), on 2 local worker processes (cold), and serial warm-started
+  (each case from its solved neighbour along the snake path, chains of 20);
+* the per-case solve time cold / warm ratio (the issue asks for >= 3x).
+
+Until ``lawden.ascent.solve.solve`` exists it says so and runs the same three modes on
+the cheap impulsive runner (Hohmann + optimal plane-change split) instead, which
+measures the machinery's overhead, not a solver's.  Then the transfer table of the
+first 100 GTOC9 objects (9900 ordered pairs x 2 dates), serial vs 2 workers.
+
+Run: /tmp/venv/bin/python benchmarks/sweep.py [--cases 200] [--workers 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures as cf
+import tempfile
+import time
+from pathlib import Path
+
+from lawden.constants import DAY
+from lawden.study import SerialExecutor, run_study, study_from_table
+from lawden.study.catalog import transfer_table
+from lawden.study.runners import ascent_solver_available
+
+GTOC9 = "/work/shared/data/gtoc9/debris_data.txt"
+
+
+def ascent_doc(n_thrust: int, n_isp: int) -> dict:
+    """Cerf 2012 case 1 (Table 3) at a fixed final time of 4000 s, thrust x Isp around it."""
+    return {
+        "study": {"name": "bench-ascent", "application": "ascent", "sampling": "grid",
+                  "figures": ["final_mass_kg", "final_time_s", "continued"], "chain": 20},
+        "runner": {"route": "impulsive"},
+        "base": {"m0": 40_000.0, "ignition_altitude": 200e3, "ignition_speed": 5500.0,
+                 "ignition_gamma": {"value": 2.0, "unit": "deg"}, "target_altitude": 800e3,
+                 "final_time": 4000.0},
+        "parameter": [
+            {"name": "thrust", "unit": "kN", "low": 160.0, "high": 200.0, "n": n_thrust},
+            {"name": "isp", "unit": "s", "low": 430.0, "high": 470.0, "n": n_isp},
+        ],
+    }
+
+
+def impulsive_doc(n_thrust: int, n_isp: int) -> dict:
+    return {
+        "study": {"name": "bench-impulsive", "application": "impulsive", "sampling": "grid",
+                  "figures": ["final_mass_kg", "dv_total_m_s", "iterations"], "chain": 20},
+        "base": {"m0": 10_000.0, "altitude1": 300e3, "altitude2": 35786e3},
+        "parameter": [
+            {"name": "dinc", "unit": "deg", "low": 1.0, "high": 40.0, "n": n_thrust},
+            {"name": "isp", "unit": "s", "low": 300.0, "high": 460.0, "n": n_isp},
+        ],
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", type=int, default=200, help="sweep size (rounded to a 10 x n grid)")
+    ap.add_argument("--thrust-levels", type=int, default=10)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--objects", type=int, default=100)
+    ap.add_argument("--no-table", action="store_true", help="skip the catalog transfer table")
+    ap.add_argument("--impulsive", action="store_true", help="use the cheap runner even if the solver exists")
+    args = ap.parse_args()
+    n_thr = args.thrust_levels
+    n_isp = max(args.cases // n_thr, 1)
+    tmp = Path(tempfile.mkdtemp(prefix="lawden-bench-"))
+    if ascent_solver_available() and not args.impulsive:
+        doc, what = ascent_doc(n_thr, n_isp), "upper stage (lawden.ascent.solve)"
+    else:
+        print("ascent solver not available (lawden.ascent.solve.solve does not exist yet):")
+        print("  the three modes below run the cheap impulsive runner instead\n")
+        doc, what = impulsive_doc(n_thr, n_isp), "impulsive plane-split runner"
+    study = study_from_table(doc, "<benchmark>")
+    print(f"sweep: {study.n_cases} cases, {what}, chains of {study.chain}")
+    # one solve first so that the serial modes do not pay the JIT compilations (heyoka, numba);
+    # each worker process of the pool pays them once, which is part of the pool's real cost
+    t = time.perf_counter()
+    from lawden.study import cases
+
+    study.runner()(cases(study)[0].params, None)
+    print(f"  warm-up solve in this process (JIT compilations): {time.perf_counter() - t:.2f} s")
+
+    t = time.perf_counter()
+    cold = run_study(study, tmp / "cold.csv", SerialExecutor(), warm_start=False)
+    t_cold = time.perf_counter() - t
+    t = time.perf_counter()
+    with cf.ProcessPoolExecutor(max_workers=args.workers) as ex:
+        pool = run_study(study, tmp / "pool.csv", ex, warm_start=False)
+    t_pool = time.perf_counter() - t
+    t = time.perf_counter()
+    warm = run_study(study, tmp / "warm.csv", SerialExecutor(), warm_start=True)
+    t_warm = time.perf_counter() - t
+
+    def per_case(res):
+        return sum(r["wall_s"] for r in res.rows) / len(res.rows)
+
+    print(f"  {'mode':<28}{'wall [s]':>10}{'solved':>8}{'per case [ms]':>15}")
+    for name, res, wall in (("serial, cold", cold, t_cold), (f"{args.workers} workers, cold", pool, t_pool),
+                            ("serial, warm-started", warm, t_warm)):
+        ok = sum(r["success"] for r in res.rows)
+        print(f"  {name:<28}{wall:>10.3f}{ok:>8}{1e3 * per_case(res):>15.3f}")
+    print(f"  speed-up of {args.workers} workers over serial (wall): {t_cold / t_pool:.2f}x")
+    print(f"  warm-started vs cold, per case solve time:      {per_case(cold) / per_case(warm):.2f}x")
+    if "continued" in study.figures:
+        n = sum(1 for r in warm.rows if r["continued"] == 1)
+        print(f"  cases solved by the warm resolve: {n} of {len(warm.rows)}")
+        dm = max((abs(a["final_mass_kg"] - b["final_mass_kg"]) for a, b in zip(cold.rows, warm.rows, strict=True)
+                  if a["success"] and b["success"]), default=float("nan"))
+        print(f"  max |final mass warm - cold| over cases solved both ways: {dm:.3e} kg")
+    if "iterations" in study.figures:
+        it_c = sum(r["iterations"] for r in cold.rows)
+        it_w = sum(r["iterations"] for r in warm.rows)
+        print(f"  warm-started vs cold, Newton iterations:       {it_c / it_w:.2f}x ({it_c} vs {it_w})")
+
+    if args.no_table:
+        return
+    from lawden.debris.catalog import read_gtoc9
+
+    objs = read_gtoc9(GTOC9)[: args.objects]
+    dates = (0.0, 30 * DAY)
+    n_pairs = len(objs) * (len(objs) - 1)
+    print(f"\ntransfer table: {len(objs)} GTOC9 objects, {n_pairs} ordered pairs x {len(dates)} dates")
+    t = time.perf_counter()
+    r1 = transfer_table(objs, tmp / "table_serial.csv", dates=dates, executor=SerialExecutor())
+    t1 = time.perf_counter() - t
+    t = time.perf_counter()
+    with cf.ProcessPoolExecutor(max_workers=args.workers) as ex:
+        r2 = transfer_table(objs, tmp / "table_pool.csv", dates=dates, executor=ex)
+    t2 = time.perf_counter() - t
+    print(f"  serial:              {t1:8.3f} s  ({r1.message})")
+    print(f"  {args.workers} workers:           {t2:8.3f} s  ({r2.message})")
+    print(f"  speed-up: {t1 / t2:.2f}x;  {1e6 * t1 / (n_pairs * len(dates)):.1f} us per entry serial")
+    print(f"\nresults in {tmp}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,224 @@
+"""Final-time continuation (Cerf 2012, Part 1 §4.8, §6.2.6, Table 8, Fig. 11).
+
+A sequence of fixed-final-time shootings with t_f increasing (steps up to
+100 s, halved on failure), each warm-started from the previous solution.  Along
+the path H = d m_f / d t_f (kg/s), so the final mass increases while H > 0.
+The continuation records, per step: t_f, m_f, H, the minimum altitude, the
+final polar angle and the switching times.  It stops when
+
+* H changes sign: the free-final-time stationary point (the unconstrained
+  local optimum of this arc structure) is then solved with H(t_f) = 0;
+* the operational limits fail (minimum altitude, maximum polar angle, and,
+  when the problem imposes no burn structure, the switching signs of an
+  extremal): the
+  boundary is located by a safeguarded regula falsi on t_f; the last solution that meets the
+  limits is the *best acceptable solution* (Table 8 row 1);
+* the shooting fails with the smallest step.
+
+It does not impose the altitude constraint as a state constraint: the best
+acceptable solution is the best one met on the path, as in the thesis.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from lawden.ascent.shooting import ShootingSolution, resolve
+from lawden.ascent.verify import min_altitude, polar_angle_deg
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class FinalTimeOutcome:
+    """Result of :func:`final_time_continuation`.
+
+    Attributes
+    ----------
+    best_acceptable : ShootingSolution or None
+        The highest-final-mass solution met that satisfies the limits.
+    local_optimum : ShootingSolution or None
+        The free-final-time stationary point (H = 0) of the path, if reached.
+    history : list of dict
+    stop_reason : str
+    """
+
+    best_acceptable: ShootingSolution | None
+    local_optimum: ShootingSolution | None
+    history: list[dict[str, Any]] = field(default_factory=list)
+    stop_reason: str = ""
+
+
+def _hamiltonian_kgps(sol: ShootingSolution) -> float:
+    from lawden.ascent.shooting import polar_flow
+
+    s = sol.scaled
+    u_last = sol.structure.arcs[-1][2]
+    return float(polar_flow().model.hamiltonian_fn(sol.zf, s.params, u_last)[0]) * s.M / s.tau
+
+
+def _signs_ok(sol: ShootingSolution) -> bool:
+    """Arcs follow the sign of S (an extremal), sampled along the solution."""
+    import numpy as np
+
+    from lawden.ascent.verify import switching_profile
+
+    _, S, u = switching_profile(sol, n=300)
+    tol = 1e-7 * max(1.0, float(np.max(np.abs(S))))
+    return not bool(np.any(np.where(u > 0.5, S < -tol, S > tol)))
+
+
+def _margin(problem, alt_m: float, phi_deg: float, sol: ShootingSolution | None = None) -> float:
+    """Smallest margin to the limits (>= 0: acceptable): altitude in km, polar angle in deg;
+    -1 if the problem imposes no structure and the arcs do not follow the sign of S."""
+    lim = problem.limits
+    imposed = bool(lim.first_burn_at_ignition or lim.max_burns is not None)
+    if sol is not None and not imposed and not _signs_ok(sol):
+        return -1.0
+    m = math.inf
+    if lim.min_altitude is not None:
+        m = min(m, (alt_m - lim.min_altitude) / 1e3)
+    if lim.max_polar_angle is not None:
+        m = min(m, math.degrees(lim.max_polar_angle) - phi_deg)
+    return m
+
+
+def _meets(problem, alt_m: float, phi_deg: float, sol: ShootingSolution | None = None) -> bool:
+    return _margin(problem, alt_m, phi_deg, sol) >= 0.0
+
+
+def final_time_continuation(
+    problem,
+    start: ShootingSolution,
+    tf_max: float | None = None,
+    step: float = 100.0,
+    step_min: float = 0.5,
+    boundary_tol: float = 0.05,
+    seek_optimum: bool = True,
+) -> FinalTimeOutcome:
+    """Increase the final time from the fixed-t_f solution ``start``.
+
+    Parameters
+    ----------
+    problem : UpperStageProblem
+        Its limits decide which solutions are acceptable.
+    start : ShootingSolution
+        A converged fixed-final-time solution (at the nominal thrust).
+    tf_max : float, optional
+        Largest final time tried [s] (default 3 x the start).
+    step, step_min : float
+        Final-time step [s] (Cerf uses up to 100 s) and the smallest one.
+    boundary_tol : float
+        Tolerance on the limit boundary [s] (it also stops within 1 m of an altitude limit).
+    seek_optimum : bool
+        After a limit, continue (ignoring the limits) to the free-final-time stationary
+        point of the path (``local_optimum``); False when the caller already has it.
+    """
+    tau = start.scaled.tau
+    tf = start.structure.tf * tau
+    tf_max = 3.0 * tf if tf_max is None else tf_max
+    hist: list[dict[str, Any]] = []
+
+    def record(sol: ShootingSolution, tf_s: float) -> tuple[float, float, float]:
+        if not sol.success:
+            hist.append({"parameter": "final time", "final_time_s": tf_s, "success": False,
+                         "residual_norm": float(sol.residual_norm), "nfev": int(sol.nfev)})
+            return math.nan, math.nan, math.nan
+        H = _hamiltonian_kgps(sol)
+        alt = min_altitude(sol, problem.r_earth, n=300)
+        ph = polar_angle_deg(sol)
+        hist.append({"parameter": "final time", "final_time_s": tf_s, "success": True,
+                     "final_mass_kg": float(sol.zf[4] * sol.scaled.M), "hamiltonian_kgps": H,
+                     "min_altitude_km": alt / 1e3, "final_polar_angle_deg": ph,
+                     "switch_times_s": [float(x * tau) for x in sol.structure.ts],
+                     "residual_norm": float(sol.residual_norm), "nfev": int(sol.nfev)})
+        return H, alt, ph
+
+    sol = start
+    H, alt, ph = record(sol, tf)
+    best = sol if _meets(problem, alt, ph, sol) else None
+    if best is None:
+        return FinalTimeOutcome(None, None, hist, "the start violates the limits")
+    h = step
+    reason = f"reached tf_max = {tf_max:.1f} s"
+    local = None
+    while tf < tf_max:
+        tf_new = min(tf + h, tf_max)
+        trial = resolve(sol, problem, final_time=tf_new)
+        H_new, alt_new, ph_new = record(trial, tf_new)
+        if not trial.success:
+            h /= 2
+            if h < step_min:
+                reason = f"shooting failed beyond t_f = {tf:.1f} s"
+                break
+            continue
+        if H_new <= 0.0:
+            # the final mass stopped increasing: solve the free-final-time stationary point
+            free = resolve(trial, problem, final_time=None)
+            if free.success:
+                local = free
+            reason = "H changed sign (local optimum of the final time)"
+            if _meets(problem, alt_new, ph_new, trial):
+                best = trial
+            break
+        if not _meets(problem, alt_new, ph_new, trial):
+            # the limit boundary between tf (ok) and tf_new (violated): safeguarded regula falsi
+            # (Illinois) on the margin, bisection when the step would land near a bracket end
+            lo, hi, s_lo = tf, tf_new, sol
+            g_lo, g_hi = _margin(problem, alt, ph, sol), _margin(problem, alt_new, ph_new, trial)
+            side = 0
+            for _ in range(60):
+                if hi - lo <= boundary_tol:
+                    break
+                mid = lo + (hi - lo) * g_lo / (g_lo - g_hi) if math.isfinite(g_lo - g_hi) else 0.5 * (lo + hi)
+                if not (lo + 0.05 * (hi - lo) < mid < hi - 0.05 * (hi - lo)):
+                    mid = 0.5 * (lo + hi)
+                sm = resolve(s_lo, problem, final_time=mid)
+                _, a_m, p_m = record(sm, mid)
+                g_m = _margin(problem, a_m, p_m, sm) if sm.success else -1.0
+                if g_m >= 0.0:
+                    lo, s_lo, g_lo = mid, sm, g_m
+                    if side == -1:
+                        g_hi *= 0.5
+                    side = -1
+                    if g_m < 1e-3:  # within 1 m (or 1e-3 deg) of the limit
+                        break
+                else:
+                    hi, g_hi = mid, g_m
+                    if side == 1:
+                        g_lo *= 0.5
+                    side = 1
+            best = s_lo
+            reason = f"limits (or extremality) reached at t_f = {lo:.2f} s"
+            # keep going (without the limits) towards the unconstrained optimum of the path
+            sol, tf = trial, tf_new
+            if seek_optimum:
+                local = _continue_to_optimum(problem, sol, tf, tf_max, h, step_min, record)
+            break
+        sol, tf, best, alt, ph = trial, tf_new, trial, alt_new, ph_new
+        h = min(step, 1.5 * h)
+    return FinalTimeOutcome(best, local, hist, reason)
+
+
+def _continue_to_optimum(problem, sol, tf, tf_max, h, step_min, record):
+    """Final-time steps past the limits until H changes sign; the free-t_f solve there (or None)."""
+    while tf < tf_max:
+        tf_new = min(tf + h, tf_max)
+        trial = resolve(sol, problem, final_time=tf_new)
+        H_new, _, _ = record(trial, tf_new)
+        if not trial.success:
+            h /= 2
+            if h < step_min:
+                return None
+            continue
+        if H_new <= 0.0:
+            free = resolve(trial, problem, final_time=None)
+            return free if free.success else None
+        sol, tf = trial, tf_new
+    return None
+
+
+__all__ = ["FinalTimeOutcome", "final_time_continuation"]

@@ -1,0 +1,101 @@
+"""The result of an upper-stage solve (one shape for every route)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from lawden.results import Result
+
+#: Conversion from SI costates (kg/m, kg/rad, kg/(m/s), kg/rad, kg/kg) to the
+#: thesis' table units (kg/km, kg/deg, kg/(km/s), kg/deg, kg/kg).  Tables 10 and
+#: 12 print P_gamma per degree despite their "kg/rad" label (see the design note).
+THESIS_UNITS = {"p_r": ("kg/km", 1e3), "p_phi": ("kg/deg", math.pi / 180), "p_v": ("kg/(km/s)", 1e3),
+                "p_gamma": ("kg/deg", math.pi / 180), "p_m": ("kg/kg", 1.0)}
+SI_UNITS = {"p_r": "kg/m", "p_phi": "kg/rad", "p_v": "kg/(m/s)", "p_gamma": "kg/rad", "p_m": "kg/kg"}
+NAMES = ("p_r", "p_phi", "p_v", "p_gamma", "p_m")
+
+
+def costate_dict(p_si) -> dict[str, Any]:
+    """``{"si": {...}, "thesis": {...}, "units": {...}}`` from an SI costate (5,)."""
+    si = {k: float(v) for k, v in zip(NAMES, p_si, strict=True)}
+    th = {k: si[k] * THESIS_UNITS[k][1] for k in NAMES}
+    return {"si": si, "thesis": th,
+            "units": {"si": dict(SI_UNITS), "thesis": {k: THESIS_UNITS[k][0] for k in NAMES}}}
+
+
+@dataclass
+class UpperStageResult(Result):
+    """Minimum-propellant flight of an upper stage (Cerf 2012 Part 1).
+
+    Attributes
+    ----------
+    route : str
+        "impulsive" or "flat-earth" (the route that produced the solution).
+    kind : str
+        "extremal" (arcs follow the sign of the switching function) or
+        "structure-constrained" (structure imposed by the operational limits,
+        final mass stationary in each free switching time).
+    final_mass_kg, final_time_s : float
+    arcs : list of dict
+        ``{"kind": "burn"|"coast", "start_s", "end_s"}``.
+    costate0 : dict
+        Initial costate (normalization p_m(t_f) = 1) in SI and thesis units.
+    hamiltonian : float
+        H [kg/s] (= d m_f / d t_f; 0 at a free-final-time optimum).
+    min_altitude_km, final_polar_angle_deg : float
+    losses : list of dict
+        Velocity losses per burn (Table 11), empty if not computed.
+    continuations : list of str
+        Continuations that ran ("thrust-level", "final-time", ...).
+    verification : dict
+        The checks of :mod:`lawden.ascent.verify`: ``{name: [value, tol, ok]}``.
+    alternatives : dict
+        Other solutions worth reporting (e.g. the unconstrained local optimum of
+        the final-time continuation), each a small dict.
+    """
+
+    route: str = ""
+    kind: str = ""
+    final_mass_kg: float = float("nan")
+    final_time_s: float = float("nan")
+    arcs: list[dict[str, Any]] = field(default_factory=list)
+    costate0: dict[str, Any] = field(default_factory=dict)
+    hamiltonian: float = float("nan")
+    min_altitude_km: float = float("nan")
+    final_polar_angle_deg: float = float("nan")
+    losses: list[dict[str, Any]] = field(default_factory=list)
+    continuations: list[str] = field(default_factory=list)
+    verification: dict[str, Any] = field(default_factory=dict)
+    alternatives: dict[str, Any] = field(default_factory=dict)
+    problem_name: str = ""
+    r_earth_m: float = float("nan")
+    solution: Any = field(default=None, repr=False)  # ShootingSolution (not serialized)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = super().to_dict()
+        d.pop("solution", None)
+        return d
+
+    def summary_rows(self) -> list[tuple[str, str]]:
+        rows = [("problem", self.problem_name), ("route", self.route), ("kind", self.kind),
+                ("final mass", f"{self.final_mass_kg:.3f} kg"), ("final time", f"{self.final_time_s:.2f} s")]
+        for a in self.arcs:
+            rows.append((f"  {a['kind']}", f"{a['start_s']:9.2f} -> {a['end_s']:9.2f} s  ({a['end_s'] - a['start_s']:.2f} s)"))
+        if self.costate0:
+            th = self.costate0["thesis"]
+            rows.append(("costate0 (thesis)", "  ".join(f"{k}={th[k]:.6g}" for k in NAMES)))
+        rows += [("hamiltonian", f"{self.hamiltonian:.5g} kg/s"), ("min altitude", f"{self.min_altitude_km:.1f} km"),
+                 ("final polar angle", f"{self.final_polar_angle_deg:.2f} deg")]
+        for los in self.losses:
+            rows.append((f"  losses burn {los.get('burn', '?')}",
+                         ", ".join(f"{k}={v:.1f}" for k, v in los.items() if isinstance(v, float))))
+        if self.continuations:
+            rows.append(("continuations", ", ".join(self.continuations)))
+        for k, v in self.alternatives.items():
+            rows.append((k, ", ".join(f"{a}={b:.6g}" if isinstance(b, float) else f"{a}={b}" for a, b in v.items())))
+        return rows + super().summary_rows()
+
+
+__all__ = ["UpperStageResult", "costate_dict", "THESIS_UNITS", "SI_UNITS"]

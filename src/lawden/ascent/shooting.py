@@ -1,0 +1,323 @@
+"""Round-Earth polar shooting with the arc structure's switching times as unknowns.
+
+Model (Cerf 2012, Part 1 eq. 71, 74-75): state ``(r, phi, v, gamma, m)``,
+Hamiltonian maximized over the thrust direction (primer along
+``(p_v, p_gamma / v)``)::
+
+    H = p_r v sin(g) + p_phi v cos(g) / r - p_v mu sin(g) / r^2
+        + p_gamma (v / r - mu / (r^2 v)) cos(g)
+        + u T (sqrt(p_v^2 + (p_gamma / v)^2) / m - p_m / v_e)
+
+The model is :func:`lawden.ascent.models.polar_model`; the state and costate
+equations come from H by differentiation (:class:`lawden.pmp.ModelBuilder`).  Internally the units are those of
+:attr:`UpperStageProblem.scaling` (length r0, mu = 1, mass m0); the costate is
+normalized by ``p_m(t_f) = 1`` so that, converted back to SI, it is the
+sensitivity of the final mass to the initial state (kg per state unit, eq. 127)
+and H is d(m_f)/d(t_f) in kg/s.
+
+Shooting function (multi-arc, structure ``u0, u1 = 1 - u0, ...`` with the
+switching times ``ts`` as unknowns), unknowns ``y = (p0 (5), ts (k)[, tf])``::
+
+    F = ( r(tf) - r_f,  v(tf) - v_f,  gamma(tf),      # injection at perigee (eq. 72)
+          p_phi(tf),                                   # free downrange: transversality
+          p_m(tf) - 1,                                 # normalization (m_f is the cost)
+          S(ts_j)  for each switch,                    # d m_f / d ts_j = 0 (stationarity)
+          H(tf)    if the final time is free )
+
+``S(ts_j) = 0`` is both the switching condition of an extremal and the
+stationarity of the final mass in the switching time ``ts_j`` of the problem
+with the structure imposed (the adjoint gives ``d m_f/d ts_j = (u^- - u^+) S(ts_j)``);
+which of the two the solution is depends on the sign of ``S`` along the arcs,
+checked by :mod:`lawden.ascent.verify`.  The Jacobian is exact: the engine's
+state transition matrices, the switching-time columns ``Phi(tf, ts)(f^- - f^+)``
+and ``dz/dtf = f``.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from lawden.errors import InvalidInputError
+
+log = logging.getLogger(__name__)
+
+N = 5  # state dimension
+
+
+def polar_model():
+    """The shared polar round-Earth model (:func:`lawden.ascent.models.polar_model`, eq. 71-75)."""
+    from lawden.ascent.models import polar_model as _pm
+
+    return _pm()
+
+
+@functools.cache
+def polar_flow(tol: float = 1e-13):
+    """Compiled flow of :func:`polar_model` with its variational equations (cached per tol)."""
+    from lawden.pmp import Flow
+
+    return Flow(polar_model(), tol=tol, stm=True, max_switches=20)
+
+
+@dataclass(frozen=True)
+class Scaled:
+    """The problem in the internal units (length r0, time sqrt(r0^3/mu), mass m0)."""
+
+    x0: np.ndarray
+    target: np.ndarray  # (r_f, v_f) scaled
+    params: np.ndarray  # (T, v_e, mu)
+    L: float
+    tau: float
+    V: float
+    M: float
+
+    @classmethod
+    def of(cls, problem, thrust: float | None = None) -> Scaled:
+        sc = problem.scaling
+        ig, tg, veh = problem.ignition, problem.target, problem.vehicle
+        T = veh.thrust if thrust is None else thrust
+        x0 = np.array([ig.r / sc.length, ig.phi, ig.v / sc.velocity, ig.gamma, 1.0])
+        return cls(
+            x0=x0,
+            target=np.array([tg.r_f / sc.length, tg.v_f / sc.velocity]),
+            params=np.array([T / sc.force, veh.v_e / sc.velocity, 1.0]),
+            L=sc.length, tau=sc.time, V=sc.velocity, M=sc.mass,
+        )
+
+    # costate conversions: p_SI = p_scaled * M / unit(x)
+    @property
+    def costate_units(self) -> np.ndarray:
+        return np.array([self.M / self.L, self.M, self.M / self.V, self.M, 1.0])
+
+    def costate_to_si(self, p: np.ndarray) -> np.ndarray:
+        return np.asarray(p, float) * self.costate_units
+
+    def costate_from_si(self, p: np.ndarray) -> np.ndarray:
+        return np.asarray(p, float) / self.costate_units
+
+
+@dataclass
+class Structure:
+    """An arc structure: first throttle ``u0``, ``k`` switching times, final time (scaled units)."""
+
+    u0: float
+    ts: np.ndarray
+    tf: float
+
+    @property
+    def arcs(self) -> list[tuple[float, float, float]]:
+        edges = [0.0, *map(float, self.ts), float(self.tf)]
+        return [(edges[i], edges[i + 1], self.u0 if i % 2 == 0 else 1.0 - self.u0) for i in range(len(edges) - 1)]
+
+
+@dataclass
+class ShootingSolution:
+    """A converged (or not) shooting solve in scaled units."""
+
+    success: bool
+    message: str
+    p0: np.ndarray
+    structure: Structure
+    free_tf: bool
+    fun: np.ndarray
+    residual_norm: float
+    nfev: int
+    njev: int
+    nflows: int
+    zf: np.ndarray
+    scaled: Scaled
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def z0(self) -> np.ndarray:
+        return np.concatenate([self.scaled.x0, self.p0])
+
+
+class PolarShooting:
+    """Shooting function of the structure ``u0, ts, tf`` for one problem and thrust level.
+
+    Parameters
+    ----------
+    scaled : Scaled
+    u0 : float
+        Throttle on the first arc (1.0: burn at ignition).
+    nswitch : int
+        Number of switching times (2 for burn-coast-burn).
+    tf : float or None
+        Scaled final time; ``None``: free final time (``H(tf) = 0``, tf an unknown).
+    tol : float
+        Integrator tolerance.
+    """
+
+    def __init__(self, scaled: Scaled, u0: float, nswitch: int, tf: float | None, tol: float = 1e-13) -> None:
+        self.s = scaled
+        self.u0 = float(u0)
+        self.k = int(nswitch)
+        self.tf_fixed = tf
+        self.flow = polar_flow(tol)
+        self.model = self.flow.model
+        self.nflows = 0
+
+    @property
+    def free_tf(self) -> bool:
+        return self.tf_fixed is None
+
+    def split(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+        p0 = y[:N]
+        ts = y[N : N + self.k]
+        tf = float(y[N + self.k]) if self.free_tf else float(self.tf_fixed)
+        return p0, ts, tf
+
+    def pack(self, p0: np.ndarray, ts: np.ndarray, tf: float) -> np.ndarray:
+        y = np.concatenate([p0, ts])
+        return np.append(y, tf) if self.free_tf else y
+
+    def __call__(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Residual F (m,) and exact Jacobian J (m, m)."""
+        y = np.asarray(y, float)
+        p0, ts, tf = self.split(y)
+        m = N + self.k + (1 if self.free_tf else 0)
+        if ts.size and (np.any(np.diff(ts) <= 0) or ts[0] <= 0 or ts[-1] >= tf) or tf <= 0 or not np.all(np.isfinite(y)):
+            return np.full(m, 1e3), np.eye(m)
+        z0 = np.concatenate([self.s.x0, p0])
+        prm = self.s.params
+        res = self.flow.with_structure(0.0, z0, ts, tf, prm, self.u0)
+        self.nflows += 1
+        if not res.success:
+            return np.full(m, 1e3), np.eye(m)
+        zf = res.zf
+        F = np.zeros(m)
+        J = np.zeros((m, m))
+        dz = np.zeros((2 * N, m))  # d zf / d y
+        dz[:, :N] = res.stm[:, N:]
+        dz[:, N : N + self.k] = res.dzf_dts
+        if self.free_tf:
+            dz[:, -1] = res.dzf_dtf
+        # injection at perigee (eq. 72) and transversality / normalization
+        rows = [0, 2, 3, N + 1, N + 4]
+        F[0] = zf[0] - self.s.target[0]
+        F[1] = zf[2] - self.s.target[1]
+        F[2] = zf[3]
+        F[3] = zf[N + 1]
+        F[4] = zf[N + 4] - 1.0
+        J[:5] = dz[rows]
+        # S(ts_j) = 0: flow up to each switch
+        for j in range(self.k):
+            if j == 0:
+                pr = self.flow.with_structure(0.0, z0, [], ts[0], prm, self.u0)
+            else:
+                pr = self.flow.with_structure(0.0, z0, ts[:j], ts[j], prm, self.u0)
+            self.nflows += 1
+            S, dS, _ = self.model.switching_grad_fn(pr.zf, prm)
+            F[5 + j] = S
+            J[5 + j, :N] = dS @ pr.stm[:, N:]
+            if j:
+                J[5 + j, N : N + j] = dS @ pr.dzf_dts
+            J[5 + j, N + j] = dS @ pr.dzf_dtf
+        if self.free_tf:
+            u_last = res.arcs[-1].u
+            f = self.model.rhs_fn(zf, prm, u_last)
+            gradH = np.concatenate([-f[N:], f[:N]])
+            F[-1] = float(self.model.hamiltonian_fn(zf, prm, u_last)[0])
+            J[-1] = gradH @ dz
+        return F, J
+
+    def final_state(self, y: np.ndarray):
+        p0, ts, tf = self.split(y)
+        return self.flow.with_structure(0.0, np.concatenate([self.s.x0, p0]), ts, tf, self.s.params, self.u0)
+
+    def solve(self, y0: np.ndarray, xtol: float = 1e-12, maxfev: int = 200) -> ShootingSolution:
+        """MINPACK hybrj with the exact Jacobian (:func:`lawden.pmp.solve_shooting`)."""
+        from lawden.pmp import solve_shooting
+
+        sr = solve_shooting(self, np.asarray(y0, float), jac=True, method="hybr", xtol=xtol, maxfev=maxfev,
+                            ftol=1e-8)
+        F = np.asarray(sr.fun, float)
+        p0, ts, tf = self.split(sr.x)
+        rn = float(np.linalg.norm(F))
+        ok = bool(sr.success and np.all(np.isfinite(F)) and rn < 1e-8)
+        res = self.final_state(sr.x) if ok else None
+        msg = f"converged: |F| = {rn:.2e}" if ok else sr.message
+        return ShootingSolution(
+            success=ok, message=msg, p0=p0.copy(), structure=Structure(self.u0, ts.copy(), tf),
+            free_tf=self.free_tf, fun=F, residual_norm=rn, nfev=sr.nfev, njev=sr.njev, nflows=self.nflows,
+            zf=res.zf if res is not None else np.full(2 * N, np.nan), scaled=self.s,
+        )
+
+
+def check_jacobian(sh: PolarShooting, y: np.ndarray, h: float = 1e-7) -> float:
+    """Max relative difference between the exact Jacobian and central differences (a test helper)."""
+    _, J = sh(y)
+    Jfd = np.zeros_like(J)
+    for i in range(y.size):
+        e = np.zeros_like(y)
+        e[i] = h * max(1.0, abs(y[i]))
+        Jfd[:, i] = (sh(y + e)[0] - sh(y - e)[0]) / (2 * e[i])
+    return float(np.max(np.abs(J - Jfd)) / max(1.0, np.max(np.abs(J))))
+
+
+def solve_structure(
+    problem,
+    p0_si: np.ndarray,
+    durations: tuple[float, ...],
+    u0: float = 1.0,
+    final_time: float | None = None,
+    thrust: float | None = None,
+    tol: float = 1e-13,
+    maxfev: int = 200,
+) -> ShootingSolution:
+    """Shoot a given arc structure from an SI guess.
+
+    Parameters
+    ----------
+    problem : UpperStageProblem
+    p0_si : ndarray (5,)
+        Initial costate guess (p_r, p_phi, p_v, p_gamma, p_m) in SI (kg/m, kg/rad, kg/(m/s), kg/rad, -).
+    durations : tuple of float
+        Arc durations [s] (e.g. burn, coast, burn); their sum is the guess of t_f.
+    u0 : float
+        First arc throttle.
+    final_time : float or None
+        Fixed final time [s]; ``None``: free (H(t_f) = 0).
+    thrust : float or None
+        Thrust level [N] (default the vehicle's).
+    """
+    if len(durations) < 1 or any(d <= 0 for d in durations):
+        raise InvalidInputError("durations", durations, "positive arc durations [s]")
+    s = Scaled.of(problem, thrust)
+    edges = np.cumsum(durations) / s.tau
+    ts, tf_guess = edges[:-1], float(edges[-1])
+    tf = None if final_time is None else final_time / s.tau
+    if tf is not None and ts.size and ts[-1] >= tf:
+        ts = ts * (tf / tf_guess)
+    sh = PolarShooting(s, u0, ts.size, tf, tol)
+    y0 = sh.pack(s.costate_from_si(p0_si), ts, tf_guess if tf is None else tf)
+    sol = sh.solve(y0, maxfev=maxfev)
+    log.info("shooting %s: %s (|F| = %.2e, %d evals)", problem.name, sol.message, sol.residual_norm, sol.nfev)
+    return sol
+
+
+def resolve(sol: ShootingSolution, problem, thrust: float | None = None, final_time: float | None | str = "same",
+            tol: float = 1e-13, maxfev: int = 200) -> ShootingSolution:
+    """Warm-started solve of a neighbouring problem (another thrust or final time), same structure."""
+    s = Scaled.of(problem, thrust)
+    if final_time == "same":
+        tf = None if sol.free_tf else sol.structure.tf * sol.scaled.tau / s.tau
+    else:
+        tf = None if final_time is None else float(final_time) / s.tau
+    ts = sol.structure.ts * sol.scaled.tau / s.tau
+    tf_guess = sol.structure.tf * sol.scaled.tau / s.tau
+    if tf is not None and ts.size and ts[-1] >= tf:
+        ts = ts * (tf / tf_guess) * 0.999
+    sh = PolarShooting(s, sol.structure.u0, ts.size, tf, tol)
+    p0 = s.costate_from_si(sol.scaled.costate_to_si(sol.p0))
+    return sh.solve(sh.pack(p0, ts, tf_guess if tf is None else tf), maxfev=maxfev)
+
+
+__all__ = ["polar_model", "polar_flow", "Scaled", "Structure", "ShootingSolution", "PolarShooting",
+           "solve_structure", "resolve", "check_jacobian"]

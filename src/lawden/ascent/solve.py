@@ -1,0 +1,279 @@
+"""Front door of the upper-stage application: ``solve(problem, route=...)``.
+
+Routes (Cerf 2012, Part 1):
+
+* ``"impulsive"`` (§5): the bi-impulse NLP gives the initial costate (Lagrange
+  multipliers / envelope gradient, eq. 128-133) and the boost durations
+  (eq. 140); a direct shooting at the nominal thrust is tried first, and the
+  thrust-level continuation eq. 141 from 10 x T runs only if it fails (§5.4);
+* ``"flat-earth"`` (§3-4): :func:`lawden.ascent.route_flat.flat_earth_route`,
+  whose polar costate is re-shot here with the same multi-arc shooting so that
+  both routes end in the same verification and final-time logic;
+* ``"auto"`` (default): impulsive first, flat-earth as the fallback.
+
+Final-time policy: a fixed value, or ``"optimal"``: the free-final-time
+stationary point (H = 0) of the burn-coast-burn structure is solved; if it is
+not acceptable (not an extremal while the problem imposes no structure, or it
+violates the minimum altitude / maximum polar angle) the final-time
+continuation (§6.2.6) starts from the fixed final time of the bi-impulse
+estimate and returns the best acceptable solution met; the unconstrained local
+optimum is reported in ``result.alternatives``.
+
+Every returned solution is verified (:mod:`lawden.ascent.verify`) before
+``success`` is set; the result says whether it is an extremal or a
+structure-constrained solution.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from typing import Any
+
+import numpy as np
+
+from lawden.ascent.problem import UpperStageProblem
+from lawden.ascent.result import UpperStageResult, costate_dict
+from lawden.errors import InvalidInputError
+from lawden.results import Status
+
+log = logging.getLogger(__name__)
+
+ROUTES = ("auto", "impulsive", "flat-earth")
+
+
+def _acceptable(problem, rep, alt_m: float, phi_deg: float) -> bool:
+    lim = problem.limits
+    if not rep.ok:
+        return False
+    if lim.min_altitude is not None and alt_m < lim.min_altitude:
+        return False
+    if lim.max_polar_angle is not None and math.radians(phi_deg) > lim.max_polar_angle:
+        return False
+    return True
+
+
+def _losses(sol, n: int = 600) -> list[dict[str, Any]]:
+    """Velocity losses per burn (Table 11) with :func:`lawden.ascent.losses.velocity_losses`.
+
+    Each burn is sampled on its own grid of ``n`` points (the trapezoidal rule of the
+    losses module needs the burns resolved, even a 13 s burn in an 18000 s flight).
+    """
+    try:
+        from lawden.ascent.losses import velocity_losses
+    except ImportError:
+        return []
+    from lawden.ascent.models import PolarScaling, thrust_direction_polar
+    from lawden.ascent.shooting import polar_flow
+
+    fl = polar_flow()
+    s, st = sol.scaled, sol.structure
+    ps = PolarScaling.from_si(s.L, s.L**3 / s.tau**2, s.M)
+    out: list[dict[str, Any]] = []
+    for i, (a, b, u) in enumerate(st.arcs):
+        if u < 0.5 or b <= a:
+            continue
+        z_a = sol.z0 if a == 0.0 else fl.with_structure(0.0, sol.z0, st.ts[:i - 1] if i > 1 else [], a,
+                                                        s.params, st.u0).zf
+        t, z, uu = fl.sample_structure(a, z_a, [], b, s.params, 1.0, n=n)
+        zsi = np.vstack([ps.z_to_si(zz) for zz in z]).T
+        ang = thrust_direction_polar(np.ascontiguousarray(z.T))
+        try:
+            (bl,) = velocity_losses(t * s.tau, zsi[0], zsi[2], zsi[3], zsi[4], uu, ang,
+                                    thrust=float(ps.scaling.force * s.params[0]),
+                                    v_e=float(s.params[1] * s.V), mu=float(s.L**3 / s.tau**2))
+        except Exception as exc:  # a diagnostic: never fail the solve on it
+            log.warning("velocity losses not computed: %s", exc)
+            return []
+        d = bl.to_dict()
+        d["burn"] = len(out) + 1
+        out.append(d)
+    return out
+
+
+def _describe(sol, problem) -> dict[str, Any]:
+    from lawden.ascent.final_time import _hamiltonian_kgps
+    from lawden.ascent.verify import min_altitude, polar_angle_deg
+
+    s = sol.scaled
+    return {"final_mass_kg": float(sol.zf[4] * s.M), "final_time_s": float(sol.structure.tf * s.tau),
+            "hamiltonian_kgps": _hamiltonian_kgps(sol),
+            "min_altitude_km": min_altitude(sol, problem.r_earth) / 1e3,
+            "final_polar_angle_deg": polar_angle_deg(sol),
+            "switch_times_s": [float(x * s.tau) for x in sol.structure.ts]}
+
+
+def _fill(res: UpperStageResult, sol, rep, problem) -> UpperStageResult:
+    s = sol.scaled
+    d = _describe(sol, problem)
+    res.final_mass_kg = d["final_mass_kg"]
+    res.final_time_s = d["final_time_s"]
+    res.hamiltonian = d["hamiltonian_kgps"]
+    res.min_altitude_km = d["min_altitude_km"]
+    res.final_polar_angle_deg = d["final_polar_angle_deg"]
+    res.arcs = [{"kind": "burn" if u > 0.5 else "coast", "start_s": a * s.tau, "end_s": b * s.tau}
+                for a, b, u in sol.structure.arcs]
+    res.costate0 = costate_dict(s.costate_to_si(sol.p0))
+    res.residual_norm = float(sol.residual_norm)
+    res.kind = rep.kind
+    res.verification = {"ok": rep.ok, "message": rep.message, "checks": rep.as_dict()}
+    res.solution = sol
+    res.r_earth_m = problem.r_earth
+    res.losses = _losses(sol)
+    return res
+
+
+def _impulsive_solution(problem, final_time, res, tol):
+    """Bi-impulse initialization, direct shooting, thrust continuation on failure."""
+    from lawden.ascent.impulsive import bi_impulse_for
+    from lawden.ascent.shooting import solve_structure
+    from lawden.ascent.thrust_continuation import initial_guess, thrust_continuation
+
+    bi = bi_impulse_for(problem)
+    res.history.append({"stage": "bi-impulse", "final_mass_kg": bi.final_mass, "coast_s": bi.tof,
+                        "dv0_mps": bi.dv0, "dvf_mps": bi.dvf, "nlp_evaluations": bi.nlp_evaluations,
+                        "costate0": costate_dict(bi.costate0)["thesis"]})
+    res.alternatives["bi_impulse"] = {"final_mass_kg": bi.final_mass, "coast_s": bi.tof,
+                                      "dv0_mps": bi.dv0, "dvf_mps": bi.dvf}
+    sol = solve_structure(problem, bi.costate0, initial_guess(problem, bi, problem.vehicle.thrust, final_time),
+                          final_time=final_time, tol=tol)
+    res.nfev += sol.nfev
+    res.njev += sol.njev
+    res.nflows += sol.nflows
+    res.history.append({"stage": "direct shooting (alpha = 1)", "success": sol.success,
+                        "residual_norm": sol.residual_norm, "nfev": sol.nfev})
+    if sol.success:
+        return sol, bi
+    res.continuations.append("thrust-level")
+    sol, hist = thrust_continuation(problem, bi, final_time=final_time, tol=tol)
+    res.history.extend(hist)
+    res.nfev += sum(h["nfev"] for h in hist)
+    res.nflows += sum(h.get("nflows", 0) for h in hist)
+    return sol, bi
+
+
+def _flat_solution(problem, final_time, res, tol):
+    """Flat-earth route, then the polar multi-arc shooting from its costate and arcs."""
+    try:
+        from lawden.ascent.route_flat import flat_earth_route
+    except ImportError:
+        return None
+    from lawden.ascent.shooting import solve_structure
+
+    out = flat_earth_route(problem)
+    res.nflows += int(getattr(out, "nflows", 0))
+    res.history.append({"stage": "flat-earth route", "success": bool(out.success), "message": out.message,
+                        "final_time_s": float(out.final_time), "final_mass_kg": float(out.final_mass)})
+    if not out.success or len(out.arcs) < 1:
+        return None
+    durs = tuple(a["end_s"] - a["start_s"] for a in out.arcs)
+    u0 = 1.0 if out.arcs[0]["kind"] == "burn" else 0.0
+    tf = final_time
+    if tf is None:
+        tf_flat = float(out.final_time)
+        sol = solve_structure(problem, np.asarray(out.costate0), durs, u0=u0, final_time=tf_flat, tol=tol)
+        if sol.success:
+            return sol
+        return None
+    sol = solve_structure(problem, np.asarray(out.costate0), durs, u0=u0, final_time=tf, tol=tol)
+    return sol if sol.success else None
+
+
+def solve(problem: UpperStageProblem, route: str = "auto", *, tol: float = 1e-13) -> UpperStageResult:
+    """Maximum final mass of the upper stage, from scratch (no costate guess from the user).
+
+    Parameters
+    ----------
+    problem : UpperStageProblem
+    route : {"auto", "impulsive", "flat-earth"}
+    tol : float
+        Taylor integrator tolerance.
+
+    Returns
+    -------
+    UpperStageResult
+        ``success`` is True only for a converged and verified solution.
+    """
+    from lawden.ascent.final_time import final_time_continuation
+    from lawden.ascent.shooting import resolve
+    from lawden.ascent.verify import min_altitude, polar_angle_deg, verify_solution
+
+    if not isinstance(problem, UpperStageProblem):
+        raise InvalidInputError("problem", problem, "an UpperStageProblem")
+    if route not in ROUTES:
+        raise InvalidInputError("route", route, "one of " + ", ".join(ROUTES))
+    t_start = time.perf_counter()
+    res = UpperStageResult(problem_name=problem.name)
+    fixed = problem.final_time != "optimal"
+    tf_fixed = float(problem.final_time) if fixed else None
+
+    order = ["impulsive", "flat-earth"] if route == "auto" else [route]
+    sol = bi = None
+    for r in order:
+        if r == "impulsive":
+            sol, bi = _impulsive_solution(problem, tf_fixed if fixed else None, res, tol)
+        else:
+            sol = _flat_solution(problem, tf_fixed, res, tol)
+            if sol is None and "flat-earth route" not in [h.get("stage") for h in res.history]:
+                res.history.append({"stage": "flat-earth route", "success": False,
+                                    "message": "lawden.ascent.route_flat is not available"})
+        if sol is not None and sol.success:
+            res.route = r
+            break
+    if sol is None or not sol.success:
+        res.status = Status.CONTINUATION_STOPPED
+        res.message = "no route converged: " + "; ".join(
+            f"{h.get('stage')}: {h.get('message', h.get('success'))}" for h in res.history if "stage" in h)
+        return res
+
+    rep = verify_solution(sol, problem)
+    alt, phi = min_altitude(sol, problem.r_earth), polar_angle_deg(sol)
+    if not fixed and not _acceptable(problem, rep, alt, phi):
+        # Final-time continuation from the fixed-t_f problem at the estimate's (or this) final time
+        res.alternatives["free_final_time_stationary_point"] = {**_describe(sol, problem), "kind": rep.kind,
+                                                                "verified": rep.ok, "verification": rep.message}
+        res.continuations.append("final-time")
+        from lawden.ascent.impulsive import bi_impulse_for
+        from lawden.ascent.thrust_continuation import initial_guess
+
+        if bi is None:
+            bi = bi_impulse_for(problem)
+        d1, coast, d2 = initial_guess(problem, bi, problem.vehicle.thrust, None)
+        start = resolve(sol, problem, final_time=d1 + coast + d2)
+        if not start.success:
+            from lawden.ascent.shooting import solve_structure
+
+            start = solve_structure(problem, bi.costate0, (d1, coast, d2), final_time=d1 + coast + d2, tol=tol)
+        if start.success:
+            # the free-final-time point of this structure is already known: do not walk to it again
+            out = final_time_continuation(problem, start, seek_optimum=False)
+            res.history.extend(out.history)
+            res.nfev += sum(h.get("nfev", 0) for h in out.history)
+            local = out.local_optimum or sol
+            r_loc = verify_solution(local, problem)
+            res.alternatives["final_time_local_optimum"] = {**_describe(local, problem),
+                                                            "kind": r_loc.kind, "verified": r_loc.ok}
+            res.alternatives["final_time_continuation"] = {"stop_reason": out.stop_reason}
+            if out.best_acceptable is not None:
+                sol = out.best_acceptable
+                rep = verify_solution(sol, problem)
+                alt, phi = min_altitude(sol, problem.r_earth), polar_angle_deg(sol)
+    _fill(res, sol, rep, problem)
+    res.continuations = list(dict.fromkeys(res.continuations))
+    ok = _acceptable(problem, rep, alt, phi)
+    res.success = bool(ok)
+    if ok:
+        res.status = Status.CONVERGED
+        res.message = f"{rep.kind} verified ({res.route} route, {time.perf_counter() - t_start:.2f} s)"
+    elif not rep.ok:
+        res.status = Status.VERIFICATION_FAILED
+        res.message = "verification failed: " + rep.message
+    else:
+        res.status = Status.INFEASIBLE
+        res.message = (f"verified {rep.kind} but it violates the limits (min altitude {alt / 1e3:.1f} km, "
+                       f"polar angle {phi:.1f} deg)")
+    return res
+
+
+__all__ = ["solve", "ROUTES"]

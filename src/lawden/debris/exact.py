@@ -1,0 +1,436 @@
+"""Exact method: branch and bound over ordered paths with Lagrangian lower bounds.
+
+Certificate (docs/design/debris-exact.md).  For a path with legs ``k = 1..L`` the model
+cost is ``min sum_k c_k(t_k, T_k)`` s.t. ``sum_k T_k <= B``.  For any ``lam >= 0`` weak duality
+gives ``cost >= sum_k phi_k(lam) - lam B`` with
+``phi_ij(lam) = min_{t, T} c_ij(t, T) + lam T`` (dates relaxed to anything in the mission).
+``phi`` is bounded below on duration cells with :meth:`LegModel.lower_bound` (a rigorous bound),
+so ``LB(path) = max_lam sum_k phi_k(lam) - lam B`` is a valid lower bound of the path optimum,
+and of every completion of a partial path when the missing legs take the smallest ``phi``
+among the unvisited debris.  A depth-first search prunes every partial path whose bound is
+above the incumbent minus the tolerance; each surviving complete path gets a feasible time
+split (SLSQP) that may improve the incumbent.  On exit every path is either the incumbent or
+has a lower bound >= incumbent - tol: ``certified_optimal`` means
+``incumbent - min(all lower bounds) <= tol``.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+
+from lawden.constants import DAY
+from lawden.debris.legs import LegModel
+from lawden.debris.path import optimize_split
+
+log = logging.getLogger(__name__)
+
+#: Lagrange multipliers of the duration budget [m/s per day] at which the bounds are computed.
+LAMBDAS_PER_DAY = np.concatenate([[0.0], np.geomspace(0.02, 20.0, 47)])
+
+
+def duration_cells(budget: float, ratio: float = 1.003, t_first: float = 0.25 * DAY) -> np.ndarray:
+    """Cell edges [s] of the durations ``(0, budget]``: one cell ``(0, t_first]`` then geometric."""
+    n = int(np.ceil(np.log(budget / t_first) / np.log(ratio)))
+    edges = t_first * ratio ** np.arange(n + 1)
+    edges[-1] = budget
+    edges = edges[edges <= budget]
+    if edges[-1] < budget:
+        edges = np.append(edges, budget)
+    return np.concatenate([[0.0], edges])
+
+
+def pair_phi(model: LegModel, pairs_i, pairs_j, budget: float, t_max: float, lambdas: np.ndarray,
+             ratio: float = 1.003) -> np.ndarray:
+    """Lower bounds of ``phi_ij(lam) = min_{t,T} c_ij(t,T) + lam T`` [m/s], shape (P, n_lam).
+
+    Durations are split into cells ``[T_lo, T_hi]``; on a cell ``c + lam T >= LB_cell + lam T_lo``
+    with ``LB_cell`` the rigorous box bound of :meth:`LegModel.lower_bound` over departure dates
+    ``[0, t_max - T_lo]``.
+    """
+    edges = duration_cells(budget, ratio)
+    T_lo, T_hi = edges[:-1], edges[1:]
+    P = len(pairs_i)
+    out = np.empty((P, len(lambdas)))
+    chunk = max(1, 200000 // len(T_lo))
+    for s in range(0, P, chunk):
+        ii = np.asarray(pairs_i[s:s + chunk])[:, None]
+        jj = np.asarray(pairs_j[s:s + chunk])[:, None]
+        lb = model.lower_bound(ii, jj, 0.0, t_max - T_lo[None, :], T_lo[None, :], T_hi[None, :])
+        # (p, cells) + (lam, cells) -> min over cells
+        out[s:s + chunk] = np.min(lb[:, None, :] + lambdas[None, :, None] * T_lo[None, None, :], axis=2)
+    return out
+
+
+def date_transition_bounds(model: LegModel, pairs_i, pairs_j, n_cells: int, t_max: float, t_deorb: float,
+                           lambdas: np.ndarray, ratio: float = 1.01) -> np.ndarray:
+    """Date-aware bounds ``Phi[p, lam, a, b]`` [m/s], shape (P, n_lam, D, D).
+
+    Lower bound of ``c_ij(t, T) + lam T`` over the legs that depart in date cell ``a`` and whose
+    next departure (arrival + ``T_deorb``) falls in date cell ``b`` (cells of width
+    ``t_max / D``); ``inf`` where no such leg exists.  Each ``(a, duration cell)`` box is bounded
+    with :meth:`LegModel.lower_bound` and assigned to every date cell its next departure can
+    reach.
+    """
+    D = n_cells
+    dlt = t_max / D
+    edges = duration_cells(t_max, ratio)
+    T_lo, T_hi = edges[:-1], edges[1:]
+    P = len(pairs_i)
+    a_idx = np.arange(D)
+    out = np.full((P, len(lambdas), D, D), np.inf)
+    ii = np.asarray(pairs_i)[:, None, None]
+    jj = np.asarray(pairs_j)[:, None, None]
+    lb = model.lower_bound(ii, jj, (a_idx * dlt)[None, :, None], ((a_idx + 1) * dlt)[None, :, None],
+                           T_lo[None, None, :], T_hi[None, None, :])  # (P, D, C)
+    lo_next = (a_idx[:, None] * dlt + T_lo[None, :] + t_deorb)  # (D, C)
+    hi_next = ((a_idx[:, None] + 1) * dlt + T_hi[None, :] + t_deorb)
+    b_lo = np.floor(lo_next / dlt).astype(int)
+    b_hi = np.minimum(np.floor(hi_next / dlt).astype(int), D - 1)
+    lb = np.where((lo_next <= t_max)[None], lb, np.inf)
+    cells = np.arange(D)
+    for c in range(len(T_lo)):
+        val = lb[:, :, c][:, None, :] + lambdas[None, :, None] * T_lo[c]  # (P, L, D)
+        mask = (cells[None, :] >= b_lo[:, c][:, None]) & (cells[None, :] <= b_hi[:, c][:, None])  # (a, b)
+        if not mask.any():
+            continue
+        out = np.minimum(out, np.where(mask[None, None], val[..., None], np.inf))
+    return out
+
+
+def path_lower_bound(model: LegModel, path, budget: float, t_max: float, ratio: float = 1.0002,
+                     extra_per_leg: float = 0.0) -> float:
+    """Refined valid lower bound [m/s] of one path's optimum (fine duration cells, exact dual).
+
+    ``max_lam sum_k phi_k(lam) - lam B`` with each ``phi_k`` the lower envelope of the lines
+    ``LB_cell + lam T_lo`` over fine duration cells; the concave dual is maximized by golden
+    section on ``lam`` (any ``lam`` gives a valid bound, so an inexact maximizer only loosens it).
+    """
+    edges = duration_cells(budget, ratio)
+    T_lo, T_hi = edges[:-1], edges[1:]
+    path = list(path)
+    i = np.array(path[:-1])[:, None]
+    j = np.array(path[1:])[:, None]
+    from lawden.debris.path import leg_offsets
+
+    off = leg_offsets(model, len(path) - 1)[:, None]
+    # departure dates: leg 0 leaves at its known offset, later legs anywhere in the mission
+    t_hi = np.where(np.arange(len(path) - 1)[:, None] == 0, off, t_max - T_lo[None, :])
+    lb = model.lower_bound(i, j, off, np.maximum(t_hi, off), T_lo[None, :], T_hi[None, :])
+    keep = np.isfinite(lb)
+
+    def dual(lam):
+        v = np.where(keep, lb + lam * T_lo[None, :], np.inf).min(axis=1)
+        return float(v.sum() - lam * budget) + extra_per_leg * len(path[1:])
+
+    lo, hi = 0.0, 50.0 / DAY
+    g = (np.sqrt(5.0) - 1.0) / 2.0
+    a, b = hi - g * (hi - lo), lo + g * (hi - lo)
+    fa, fb = dual(a), dual(b)
+    best = max(dual(0.0), fa, fb)
+    for _ in range(80):
+        if fa < fb:
+            lo, a, fa = a, b, fb
+            b = lo + g * (hi - lo)
+            fb = dual(b)
+        else:
+            hi, b, fb = b, a, fa
+            a = hi - g * (hi - lo)
+            fa = dual(a)
+        best = max(best, fa, fb)
+    return best
+
+
+def path_branch_and_bound(model: LegModel, path, budget: float, target: float, *, extra: float = 0.0,
+                          max_boxes: int = 40000, batch: int = 256):
+    """Spatial branch and bound on the durations of one path.
+
+    Boxes ``T_k in [lo_k, hi_k]`` (``sum lo <= budget``); the departure date of leg ``k`` then lies
+    in ``[off_k + sum_{m<k} lo_m, off_k + sum_{m<k} hi_m]`` and each leg is bounded with
+    :meth:`LegModel.lower_bound` on its (date, duration) box.  Best-first, batches of boxes are
+    split along their widest side; the centre of every box (scaled into the budget) is evaluated
+    as a feasible point.  Stops when every open box is bounded by ``min(target, best point)`` or
+    after ``max_boxes`` evaluations.
+
+    Returns
+    -------
+    lower : float
+        Proven lower bound [m/s] of the path optimum (``>= target`` means the path cannot beat it).
+    best_value : float
+        Best feasible point value [m/s] found (``inf`` if none).
+    best_T : ndarray or None
+        Its durations [s].
+    """
+    import heapq
+
+    from lawden.debris.path import leg_offsets
+
+    path = list(path)
+    L = len(path) - 1
+    off = leg_offsets(model, L)
+    ii = np.array(path[:-1])
+    jj = np.array(path[1:])
+    incumbent = [np.inf, None]
+
+    def bounds(lo, hi):  # lo, hi: (K, L)
+        cl = np.concatenate([np.zeros((len(lo), 1)), np.cumsum(lo, axis=1)[:, :-1]], axis=1) + off
+        ch = np.concatenate([np.zeros((len(hi), 1)), np.cumsum(hi, axis=1)[:, :-1]], axis=1) + off
+        ch = np.minimum(ch, off + budget)
+        v = model.lower_bound(ii[None, :], jj[None, :], cl, ch, lo, hi).sum(axis=1) + extra * L
+        # feasible point: the box centre, scaled into the budget
+        Tc = 0.5 * (lo + hi)
+        sc = np.minimum(1.0, budget / np.maximum(Tc.sum(axis=1), 1e-9))[:, None]
+        Tc = np.maximum(Tc * sc, lo)
+        ok = Tc.sum(axis=1) <= budget * (1 + 1e-12)
+        tc = np.concatenate([np.zeros((len(Tc), 1)), np.cumsum(Tc, axis=1)[:, :-1]], axis=1) + off
+        pv = model.cost(ii[None, :], jj[None, :], tc, Tc)[0].sum(axis=1) + extra * L
+        pv = np.where(ok, pv, np.inf)
+        q = int(np.argmin(pv))
+        if pv[q] < incumbent[0]:
+            incumbent[0], incumbent[1] = float(pv[q]), Tc[q].copy()
+        return np.where(lo.sum(axis=1) <= budget * (1 + 1e-12), v, np.inf)
+
+    lo0 = np.zeros((1, L))
+    hi0 = np.full((1, L), budget)
+    heap = [(float(bounds(lo0, hi0)[0]), 0, lo0[0], hi0[0])]
+    count = 1
+    uid = 1
+    while heap and count < max_boxes:
+        cut = min(target, incumbent[0])
+        if heap[0][0] >= cut:
+            break
+        take = [heapq.heappop(heap) for _ in range(min(batch, len(heap)))]
+        take = [b for b in take if b[0] < cut]
+        if not take:
+            break
+        lo = np.array([b[2] for b in take])
+        hi = np.array([b[3] for b in take])
+        k = np.argmax(hi - lo, axis=1)
+        r = np.arange(len(k))
+        mid = 0.5 * (lo[r, k] + hi[r, k])
+        lo2, hi1 = lo.copy(), hi.copy()
+        hi1[r, k] = mid
+        lo2[r, k] = mid
+        lo_c = np.concatenate([lo, lo2])
+        hi_c = np.concatenate([hi1, hi])
+        v = bounds(lo_c, hi_c)
+        count += len(v)
+        cut = min(target, incumbent[0])
+        for q in range(len(v)):
+            if v[q] < cut:
+                heapq.heappush(heap, (float(v[q]), uid, lo_c[q], hi_c[q]))
+                uid += 1
+    cut = min(target, incumbent[0])
+    lower = float(heap[0][0]) if heap and heap[0][0] < cut else float(cut)
+    return lower, incumbent[0], incumbent[1]
+
+
+def solve_exact(campaign, *, tol: float | None = None, incumbent=None, time_limit: float = 600.0, ratio: float = 1.003,
+                model: LegModel | None = None, date_cells: int | None = None, max_boxes: int = 200000) -> dict:
+    """Certified global optimum of the path problem under the model (see module docstring).
+
+    Parameters
+    ----------
+    campaign : DebrisCampaign
+    tol : float or None
+        Absolute optimality tolerance [m/s] of the certificate; default ``max(0.5 m/s, 0.5 %)``
+        of the incumbent.
+    incumbent : (path, T) or None
+        Optional starting feasible solution (node indices, durations [s]).
+    time_limit : float
+        Wall-clock limit [s]; when hit, ``certified`` is False.
+    date_cells : int or None
+        Number of departure-date cells of the date-aware bounds (:func:`date_transition_bounds`);
+        ``None``: 12 when the RAAN-rate differences move the gaps by more than 0.5 deg over the
+        mission, else 0 (date-relaxed bounds only, e.g. Table 4 of Cerf 2012).
+
+    Returns
+    -------
+    dict with ``path`` (node indices), ``split`` (the :func:`optimize_split` dict), ``total``,
+    ``lower_bound``, ``gap``, ``certified``, ``nodes`` (search nodes), ``leaves``, ``nlp`` (time
+    splits solved), ``time``.
+    """
+    t_start = time.perf_counter()
+    tol_given = tol
+    m = model or LegModel(campaign)
+    N = campaign.n_candidates
+    L = campaign.n_legs
+    B = campaign.transfer_time_budget
+    lam = LAMBDAS_PER_DAY / DAY
+    nodes = np.arange(m.n_nodes)
+    I, J = np.meshgrid(nodes, nodes, indexing="ij")
+    offdiag = I != J
+    phi = np.full((m.n_nodes, m.n_nodes, len(lam)), np.inf)
+    phi[offdiag] = pair_phi(m, I[offdiag], J[offdiag], B, campaign.duration, lam, ratio)
+    if campaign.dv_deorb:
+        phi += campaign.dv_deorb  # operations cost of the arrival debris, counted per leg
+    # date-aware bounds when the RAAN gaps drift noticeably over the mission (|d rate| T_max)
+    drift = np.abs(m.rate[:, None] - m.rate[None, :]).max() * campaign.duration
+    Phi = None
+    if date_cells is None:
+        date_cells = 12 if drift > np.radians(0.5) else 0
+    if date_cells:
+        Phi = np.full((m.n_nodes, m.n_nodes, len(lam), date_cells, date_cells), np.inf)
+        Phi[offdiag] = date_transition_bounds(m, I[offdiag], J[offdiag], date_cells, campaign.duration,
+                                              campaign.t_deorb, lam, ratio=1.02)
+        if campaign.dv_deorb:
+            Phi += campaign.dv_deorb
+        F0 = np.full((len(lam), date_cells), np.inf)
+        F0[:, min(int(campaign.departure_offset(0) / (campaign.duration / date_cells)), date_cells - 1)] = 0.0
+    t_bounds = time.perf_counter() - t_start
+
+    best = {"total": np.inf, "path": None, "split": None}
+    stats = {"nodes": 0, "leaves": 0, "nlp": 0, "refined": 0}
+    open_leaves: list = []
+    # minimum bound over the pruned subtrees (for the certificate)
+    pruned_lb = [np.inf]
+    ops_first = campaign.dv_deorb if campaign.start is None else 0.0
+
+    def try_path(path, T0=None):
+        stats["nlp"] += 1
+        sp = optimize_split(m, path, B, T0)
+        tot = sp["total"] + campaign.dv_deorb * (len(path) - 1) + ops_first
+        if tot < best["total"]:
+            best.update(total=tot, path=list(path), split=sp)
+            log.debug("incumbent %.2f m/s %s", tot, path)
+        return tot
+
+    if incumbent is not None:
+        try_path(list(incumbent[0]), np.asarray(incumbent[1], float) if incumbent[1] is not None else None)
+
+    starts = [m.n_nodes - 1] if campaign.start is not None else list(range(N))
+    lamB = lam * B
+    timed_out = [False]
+
+    def eff(prefix_phi, F):
+        """Prefix bound per lam: the larger of the date-relaxed and the date-aware bounds."""
+        return prefix_phi if F is None else np.maximum(prefix_phi, F.min(axis=1))
+
+    def step(F, last, k):
+        if F is None:
+            return None
+        return np.min(F[:, :, None] + Phi[last, k], axis=1)
+
+    def bound(prefix_phi, last, visited_mask, legs_left):
+        """max over lam of the completion bound of a partial path (vector ops over lam)."""
+        if legs_left == 0:
+            tot = prefix_phi
+        else:
+            un = ~visited_mask
+            un[m.n_nodes - 1 if campaign.start is not None else N:] = False  # never revisit start
+            nxt = phi[last][un].min(axis=0)
+            if legs_left > 1:
+                sub = phi[np.ix_(un, un)]
+                rest = sub.reshape(-1, len(lam)).min(axis=0) * (legs_left - 1)
+            else:
+                rest = 0.0
+            tot = prefix_phi + nxt + rest
+        return float(np.max(tot - lamB)) + ops_first
+
+    def dfs(path, prefix_phi, visited_mask, F=None):
+        stats["nodes"] += 1
+        if time.perf_counter() - t_start > time_limit:
+            timed_out[0] = True
+            return
+        legs_left = L - (len(path) - 1)
+        if legs_left == 0:
+            stats["leaves"] += 1
+            lb = float(np.max(eff(prefix_phi, F) - lamB)) + ops_first
+            if lb >= best["total"]:
+                pruned_lb[0] = min(pruned_lb[0], lb)
+                return
+            try_path(path)
+            open_leaves.append((lb, list(path)))
+            return
+        last = path[-1]
+        cands = [k for k in range(N) if not visited_mask[k]]
+        scored = []
+        for k in cands:
+            ph = prefix_phi + phi[last, k]
+            Fk = step(F, last, k)
+            vm = visited_mask.copy()
+            vm[k] = True
+            b = bound(eff(ph, Fk), k, vm, legs_left - 1)
+            scored.append((b, k, ph, vm, Fk))
+        scored.sort(key=lambda x: x[0])
+        for b, k, ph, vm, Fk in scored:
+            if b >= best["total"]:
+                pruned_lb[0] = min(pruned_lb[0], b)
+                continue
+            dfs(path + [k], ph, vm, Fk)
+
+    # root ordering by bound
+    root = []
+    for s0 in starts:
+        vm = np.zeros(m.n_nodes, bool)
+        vm[s0] = True
+        root.append((bound(np.zeros(len(lam)), s0, vm, L), s0, vm))
+    root.sort(key=lambda x: x[0])
+    for b, s0, vm in root:
+        if b >= best["total"]:
+            pruned_lb[0] = min(pruned_lb[0], b)
+            continue
+        dfs([s0], np.zeros(len(lam)), vm, None if Phi is None else F0)
+
+    # leaves that could not be discarded by the coarse bound: refine their bounds
+    others = pruned_lb[0]
+    own = -np.inf
+    extra = campaign.dv_deorb
+    if tol is None:
+        tol = max(0.5, 0.005 * best["total"]) if np.isfinite(best["total"]) else 0.5
+    resolved: dict = {}
+    changed = True
+    while changed:  # a leaf's branch and bound may find a better plan: re-check the others
+        changed = False
+        others = pruned_lb[0]
+        own = -np.inf
+        for lb, p in open_leaves:
+            key = tuple(p)
+            target = best["total"] - tol
+            if key in resolved:
+                lb = max(lb, resolved[key])
+            elif p == best["path"] or lb < target:
+                lb = max(lb, path_lower_bound(m, p, B, campaign.duration, extra_per_leg=extra) + ops_first)
+                resolved[key] = lb
+            if lb < target and Phi is not None:
+                # strongly date-dependent instance: spatial branch and bound on this path's durations
+                stats["refined"] += 1
+                log.debug("path %s: coarse bound %.2f, target %.2f", p, lb, target)
+                lbb, val, Tb = path_branch_and_bound(m, p, B, target - ops_first, extra=extra, max_boxes=max_boxes)
+                lb = max(lb, lbb + ops_first)
+                resolved[key] = lb
+                if Tb is not None and val + ops_first < best["total"] - 1e-9:
+                    before = best["total"]
+                    try_path(p, Tb)
+                    if best["total"] < before - 1e-9:
+                        changed = True
+                log.debug("  -> refined bound %.2f", lb)
+            if p == best["path"]:
+                own = lb
+                continue
+            others = min(others, lb)
+        if changed:
+            tol = max(0.5, 0.005 * best["total"]) if tol_given is None else tol_given
+    if best["path"] is not None and own == -np.inf:
+        own = path_lower_bound(m, best["path"], B, campaign.duration, extra_per_leg=extra) + ops_first
+    lower = min(others, own)
+    gap = best["total"] - lower
+    return {
+        "path": best["path"],
+        "split": best["split"],
+        "total": best["total"],
+        "lower_bound": lower,
+        "lower_bound_path": own,
+        "lower_bound_others": others,
+        "gap": gap,
+        "certified": bool(best["path"] is not None and not timed_out[0] and gap <= tol * (1 + 1e-9) + 1e-9),
+        "tol": tol,
+        "time": time.perf_counter() - t_start,
+        "time_bounds": t_bounds,
+        **stats,
+    }
+
+
+__all__ = ["solve_exact", "path_lower_bound", "pair_phi", "duration_cells", "LAMBDAS_PER_DAY"]

@@ -1,0 +1,119 @@
+"""A fixed path: evaluation and time split (the continuous part of the problem).
+
+For a path ``p_0 -> p_1 -> ... -> p_L`` the unknowns are the leg durations ``T_k``; the
+departure date of leg ``k`` is ``sum(T[:k]) + offset_k`` (operations ``T_deorb`` at each debris,
+Cerf 2012 §3.8.3) and the drift orbit of each leg follows from eq. 6 and eq. 5 (rule
+inclination, circular drift).  The mission constraint is ``sum(T) <= B`` with
+``B = T_max - n T_deorb`` (eq. 10).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import minimize
+
+from lawden.debris.legs import LegModel
+
+
+def leg_offsets(model: LegModel, n_legs: int) -> np.ndarray:
+    """Operations time [s] elapsed before each leg departs (``campaign.departure_offset``)."""
+    return np.array([model.campaign.departure_offset(k) for k in range(n_legs)], dtype=float)
+
+
+def evaluate(model: LegModel, path, T, senses=None) -> dict:
+    """Per-leg costs and drift orbits of ``path`` with durations ``T`` [s].
+
+    Returns a dict of arrays (length ``L``): ``dv`` [m/s], ``a_d`` [m], ``inc_d`` [rad],
+    ``sense`` (+1 forwards / -1 backwards), ``t_dep``, ``t_arr`` [s], and ``total`` [m/s].
+    """
+    path = list(path)
+    T = np.asarray(T, dtype=float)
+    L = len(path) - 1
+    off = leg_offsets(model, L)
+    t_dep = np.concatenate([[0.0], np.cumsum(T)[:-1]]) + off
+    i = np.array(path[:-1])
+    j = np.array(path[1:])
+    if senses is None:
+        dv, a_d, inc_d, s = model.cost(i, j, t_dep, T)
+    else:
+        res = [model.cost(i[k], j[k], t_dep[k], T[k], sense=int(senses[k])) for k in range(L)]
+        dv, a_d, inc_d, s = (np.array([r[q] for r in res], dtype=float) for q in range(4))
+    return {"dv": np.asarray(dv, float), "a_d": np.asarray(a_d, float), "inc_d": np.asarray(inc_d, float),
+            "sense": np.asarray(s, int), "t_dep": t_dep, "t_arr": t_dep + T, "T": T,
+            "total": float(np.sum(dv))}
+
+
+def initial_split(model: LegModel, path, budget: float, n_grid: int = 240) -> np.ndarray:
+    """Durations from the Lagrangian of ``sum(T) <= budget`` on a duration grid (dates estimated).
+
+    For multipliers ``lam`` each leg takes ``argmin_T cost_k(T) + lam T``; the smallest ``lam``
+    whose durations fit the budget is kept (two passes so that the departure dates are those of
+    the chosen split).
+    """
+    path = list(path)
+    L = len(path) - 1
+    i = np.array(path[:-1])[:, None]
+    j = np.array(path[1:])[:, None]
+    Tg = np.linspace(budget / (4.0 * n_grid), budget, n_grid)
+    lams = np.concatenate([[0.0], np.geomspace(1e-9, 1e-2, 120)])  # (m/s) per s
+    T = np.full(L, budget / L)
+    off = leg_offsets(model, L)
+    for _ in range(2):
+        t_dep = (np.concatenate([[0.0], np.cumsum(T)[:-1]]) + off)[:, None]
+        C = model.cost(i, j, t_dep, Tg[None, :])[0]  # (L, n_grid)
+        best = None
+        for lam in lams:
+            k = np.argmin(C + lam * Tg[None, :], axis=1)
+            Tk = Tg[k]
+            if Tk.sum() <= budget and np.all(np.isfinite(C[np.arange(L), k])):
+                best = Tk
+                break
+        if best is None:
+            return T
+        T = best * (budget / max(best.sum(), budget)) if best.sum() > budget else best
+    return T
+
+
+def optimize_split(model: LegModel, path, budget: float, T0=None, maxiter: int = 200) -> dict:
+    """Minimize the path cost over the durations (SLSQP, ``sum(T) <= budget``, senses fixed).
+
+    Returns the :func:`evaluate` dict of the best point found (``success`` key added).  The
+    senses of the RAAN corrections are those of the starting point.  Scaling: durations in days.
+    """
+    from lawden.constants import DAY
+
+    path = list(path)
+    L = len(path) - 1
+    if T0 is None:
+        T0 = initial_split(model, path, budget)
+    start = evaluate(model, path, T0)
+    if not np.isfinite(start["total"]):
+        start["success"] = False
+        return start
+    senses = start["sense"]
+
+    def f(x):
+        v = evaluate(model, path, x * DAY, senses)["total"]
+        return v if np.isfinite(v) else 1e6
+
+    Bd = budget / DAY
+    cons = [{"type": "ineq", "fun": lambda x: Bd - np.sum(x), "jac": lambda x: -np.ones_like(x)}]
+    bounds = [(1e-3, Bd)] * L
+    best = start
+    x0 = np.asarray(T0, float) / DAY
+    try:
+        res = minimize(f, x0, method="SLSQP", bounds=bounds, constraints=cons,
+                       options={"maxiter": maxiter, "ftol": 1e-10, "eps": 1e-5})
+        x = np.clip(res.x, 1e-3, Bd)
+        if x.sum() > Bd:
+            x *= Bd / x.sum()
+        cand = evaluate(model, path, x * DAY, senses)
+        if np.isfinite(cand["total"]) and cand["total"] < best["total"]:
+            best = cand
+    except (ValueError, FloatingPointError):  # pragma: no cover - defensive
+        pass
+    best["success"] = bool(np.isfinite(best["total"]))
+    return best
+
+
+__all__ = ["evaluate", "initial_split", "optimize_split", "leg_offsets"]

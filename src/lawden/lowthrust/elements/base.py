@@ -1,0 +1,131 @@
+"""The element-set plug-in: ds/dt = B(s, t) f + A(s, t) (Gonzalo et al., eq. 1).
+
+An :class:`ElementSet` is an immutable value holding *symbolic* builders (heyoka
+expressions) for the Keplerian drift ``A0(s)`` and the control matrix ``B(s)``,
+the symbolic position/velocity ``r(s), v(s)`` (used to bring perturbing
+accelerations into ``A``), and a numeric conversion pair to/from Cartesian.
+Everything else of the formulation (Psi, costate equations, switching
+function, Jacobians) is derived from ``A`` and ``B``.
+
+Adding an element set is building one :class:`ElementSet` and registering it
+with :func:`lawden.lowthrust.elements.register`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import heyoka as hy
+import numpy as np
+
+Expr = hy.expression
+
+__all__ = ["ElementSet", "rtn_basis", "cross", "dot", "norm"]
+
+
+def cross(a: Sequence[Expr], b: Sequence[Expr]) -> list[Expr]:
+    """Symbolic cross product of two 3-vectors."""
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def dot(a: Sequence[Expr], b: Sequence[Expr]) -> Expr:
+    """Symbolic dot product."""
+    return hy.sum([x * y for x, y in zip(a, b, strict=True)])
+
+
+def norm(a: Sequence[Expr]) -> Expr:
+    """Symbolic Euclidean norm."""
+    return hy.sqrt(dot(a, a))
+
+
+def rtn_basis(r: Sequence[Expr], v: Sequence[Expr]) -> list[list[Expr]]:
+    """Columns (i_r, i_t, i_n) of the radial/transverse/normal frame, as a 3x3 row-major list.
+
+    ``M[i][j]`` is component ``i`` (inertial) of basis vector ``j``.
+    """
+    rn = norm(r)
+    hv = cross(r, v)
+    hn = norm(hv)
+    ir = [x / rn for x in r]
+    ih = [x / hn for x in hv]
+    it = cross(ih, ir)
+    return [[ir[i], it[i], ih[i]] for i in range(3)]
+
+
+@dataclass(frozen=True)
+class ElementSet:
+    """One parametrization of the two-body state with its Gauss-form dynamics.
+
+    Parameters
+    ----------
+    name : str
+        Registry key (``"mee"``).
+    names : tuple of str
+        Names of the ``n`` state components (``("p", "f", "g", "h", "k", "L")``).
+    frame : {"inertial", "rtn"}
+        Frame in which ``B`` takes the acceleration: inertial Cartesian axes or
+        radial / transverse / normal.
+    drift : callable ``(s, mu) -> list[n]``
+        Symbolic Keplerian drift ``A0(s)`` (``s`` a list of heyoka variables,
+        ``mu`` an expression or number).
+    control : callable ``(s, mu) -> list[n][3]``
+        Symbolic control matrix ``B(s)`` (row-major, ``n`` rows, 3 columns).
+    position_velocity : callable ``(s, mu) -> (r[3], v[3])``
+        Symbolic Cartesian position and velocity (for perturbations in ``A``).
+    to_cartesian : callable ``(s (n,), mu) -> (r (3,), v (3,))``
+        Numeric conversion to Cartesian.
+    from_cartesian : callable ``(r (3,), v (3,), mu) -> s (n,)``
+        Numeric conversion from Cartesian.
+    angle : int or None
+        Index of the fast angle (free in an orbit-to-orbit transfer), None for
+        Cartesian.
+    angles : tuple of int
+        Indices of all angle-like components (wrapped modulo 2 pi when compared).
+    """
+
+    name: str
+    names: tuple[str, ...]
+    frame: str
+    drift: Callable[..., list]
+    control: Callable[..., list]
+    position_velocity: Callable[..., tuple]
+    to_cartesian: Callable[..., tuple[np.ndarray, np.ndarray]]
+    from_cartesian: Callable[..., np.ndarray]
+    angle: int | None = None
+    angles: tuple[int, ...] = field(default_factory=tuple)
+
+    @property
+    def n(self) -> int:
+        """State dimension (without mass)."""
+        return len(self.names)
+
+    def variables(self) -> list[Expr]:
+        """Fresh heyoka variables named after the state components."""
+        return list(hy.make_vars(*self.names)) if self.n > 1 else [hy.make_vars(*self.names)]
+
+    def dynamics(self, s: Sequence[Expr], mu, perturbations: Sequence = ()) -> tuple[list, list]:
+        """Symbolic ``(A, B)`` with perturbations folded into ``A`` (paper: A := A + B p).
+
+        Parameters
+        ----------
+        s : list of expressions
+            State variables.
+        mu : expression or float
+            Gravitational parameter (scaled units).
+        perturbations : sequence of callables ``(r, v) -> a (3 inertial expressions)``
+            Perturbing accelerations (e.g. :func:`lawden.lowthrust.perturbations.j2`).
+        """
+        A = list(self.drift(s, mu))
+        B = [list(row) for row in self.control(s, mu)]
+        if perturbations:
+            r, v = self.position_velocity(s, mu)
+            acc = [hy.expression(0.0)] * 3
+            for pert in perturbations:
+                a = pert(r, v)
+                acc = [acc[i] + a[i] for i in range(3)]
+            if self.frame == "rtn":
+                M = rtn_basis(r, v)
+                acc = [hy.sum([M[i][j] * acc[i] for i in range(3)]) for j in range(3)]
+            A = [A[i] + hy.sum([B[i][j] * acc[j] for j in range(3)]) for i in range(self.n)]
+        return A, B

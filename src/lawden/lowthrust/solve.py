@@ -1,0 +1,278 @@
+"""Solvers: minimum energy from a default or random costate, the eps ladder to minimum fuel
+(bang-bang final solve with switching detection), minimum time and the thrust ladder.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lawden.errors import InvalidInputError
+from lawden.lowthrust.problem import LowThrustProblem
+from lawden.lowthrust.shooting import Transcription, newton
+from lawden.results import Result, Status
+
+log = logging.getLogger(__name__)
+
+__all__ = ["LowThrustResult", "solve_energy", "solve_fuel", "solve_time", "thrust_ladder", "solve",
+           "default_costate"]
+
+_TRANSCRIPTIONS: dict = {}
+
+
+def transcription(problem, elements, objective, bang_bang=False, tol=1e-12) -> Transcription:
+    """Cached :class:`Transcription` (compiled integrators are reused across calls)."""
+    key = (problem, str(getattr(elements, "name", elements)), objective, bang_bang, tol)
+    tr = _TRANSCRIPTIONS.get(key)
+    if tr is None:
+        tr = Transcription(problem, elements, objective, bang_bang, tol)
+        _TRANSCRIPTIONS[key] = tr
+    return tr
+
+
+@dataclass
+class LowThrustResult(Result):
+    """Result of a low-thrust solve (SI units; costates in the paper's minimum-form convention).
+
+    Attributes
+    ----------
+    objective : str
+    elements : str
+    final_time_s : float
+    final_mass_kg : float
+    switches : list of float
+        Switching times [s] of the bang-bang solution (minimum fuel, eps = 0).
+    structure : str
+        Arc sequence ("101": burn-coast-burn); empty for smooth solutions.
+    costate0 : list of float
+        lam(t0) = (lam_s, lam_m) of the paper (= -p0 of the engine), scaled units.
+    eps : float
+    """
+
+    objective: str = ""
+    elements: str = ""
+    problem: str = ""
+    final_time_s: float = float("nan")
+    final_mass_kg: float = float("nan")
+    switches: list = field(default_factory=list)
+    structure: str = ""
+    costate0: list = field(default_factory=list)
+    eps: float = float("nan")
+    seconds: float = 0.0
+    unknowns: list = field(default_factory=list)
+
+    def summary_rows(self):
+        rows = super().summary_rows()
+        rows += [
+            ("problem", self.problem),
+            ("objective", f"{self.objective} (eps = {self.eps:g})"),
+            ("elements", self.elements),
+            ("final time", f"{self.final_time_s:.6f} s = {self.final_time_s / 86400:.6f} d"
+                           f" = {self.final_time_s / 3600:.6f} h"),
+            ("final mass", f"{self.final_mass_kg:.6f} kg"),
+            ("structure", self.structure or "-"),
+            ("switches", ", ".join(f"{t / 86400:.4f} d" for t in self.switches) or "-"),
+            ("wall time", f"{self.seconds:.3f} s"),
+        ]
+        return rows
+
+
+def _result(tr: Transcription, sol: dict, eps: float, history: list, t_start: float) -> LowThrustResult:
+    y = sol["x"]
+    p0, tf = tr.split(y)
+    fr = tr.flow_result(y, eps)
+    sc = tr.scaling
+    bb = tr.system.bang_bang
+    st = Status.CONVERGED if sol["success"] else Status.STALLED
+    return LowThrustResult(
+        success=bool(sol["success"]),
+        status=int(st),
+        message=sol["message"],
+        nfev=int(sol.get("nfev", 0)),
+        njev=int(sol.get("nfev", 0)),
+        nflows=int(tr.nflows),
+        residual_norm=float(sol["residual_norm"]),
+        history=history,
+        objective=tr.objective if not (tr.objective != "time" and eps == 1.0 and not bb) else "energy",
+        elements=tr.elements.name,
+        problem=tr.problem.name,
+        final_time_s=float(tf * sc.time),
+        final_mass_kg=float(fr.zf[tr.n] * sc.mass),
+        switches=[float(t * sc.time) for t in fr.switch_times] if bb else [],
+        structure=fr.structure if bb else "",
+        costate0=[float(-x) for x in p0],
+        eps=0.0 if bb else (float(eps) if tr.objective != "time" else float("nan")),
+        seconds=_time.perf_counter() - t_start,
+        unknowns=[float(v) for v in y],
+    )
+
+
+def default_costate(tr: Transcription) -> np.ndarray:
+    """A default initial engine costate: zero for the state, -0.1 for the mass."""
+    p0 = np.zeros(tr.n + 1)
+    p0[-1] = -0.1
+    p0[0] = 1e-3
+    return p0
+
+
+def solve_energy(problem: LowThrustProblem, elements="cartesian", p0=None, *, tol=1e-12,
+                 method="lm", maxfev=300) -> LowThrustResult:
+    """Minimum energy (eps = 1) at fixed final time from ``p0`` (engine costate, p = -lam)."""
+    t = _time.perf_counter()
+    if problem.tof is None:
+        raise InvalidInputError("problem.tof", None, "a fixed time of flight for minimum energy")
+    tr = transcription(problem, elements, "energy", False, tol)
+    y0 = default_costate(tr) if p0 is None else np.asarray(p0, float)
+    sol = newton(tr, y0, 1.0, method=method, maxfev=maxfev)
+    if not sol["success"] and method == "lm":
+        sol2 = newton(tr, sol["x"], 1.0, method="hybr", maxfev=maxfev)
+        if sol2["residual_norm"] < sol["residual_norm"]:
+            sol = sol2
+    hist = [{"eps": 1.0, "success": sol["success"], "residual_norm": sol["residual_norm"],
+             "nfev": sol["nfev"]}]
+    return _result(tr, sol, 1.0, hist, t)
+
+
+def eps_ladder(tr: Transcription, y, eps0=1.0, eps_end=1e-4, factor=0.2, min_ratio=0.97,
+               maxfev=100):
+    """Geometric continuation in eps from ``eps0`` to ``eps_end`` (warm starts, step control).
+
+    On failure the ratio eps_next/eps is moved halfway (in log) towards 1; on success it
+    is squared back towards ``factor``.  Returns (y, eps reached, history, success).
+    """
+    hist = []
+    eps = eps0
+    ratio = factor
+    while eps > eps_end * (1 + 1e-12):
+        eps_try = max(eps * ratio, eps_end)
+        sol = newton(tr, y, eps_try, method="hybr", maxfev=maxfev)
+        hist.append({"eps": eps_try, "success": sol["success"], "residual_norm": sol["residual_norm"],
+                     "nfev": sol["nfev"]})
+        if sol["success"]:
+            y, eps = sol["x"], eps_try
+            ratio = max(factor, ratio**2)
+        else:
+            ratio = math.sqrt(ratio)
+            if ratio > min_ratio:
+                return y, eps, hist, False
+    return y, eps, hist, True
+
+
+def solve_fuel(problem: LowThrustProblem, elements="cartesian", p0=None, *, tol=1e-12,
+               eps_end=1e-3, energy: LowThrustResult | None = None) -> LowThrustResult:
+    """Minimum fuel: minimum energy, the eps ladder, then the bang-bang solve at eps = 0.
+
+    The final solve integrates the eps = 0 flow with switching times located by events on
+    S (the engine's bang-bang flow, its STM with the switching jumps).
+    """
+    t = _time.perf_counter()
+    if energy is None:
+        energy = solve_energy(problem, elements, p0, tol=tol)
+    hist = list(energy.history)
+    tr = transcription(problem, elements, "fuel", False, tol)
+    y = -np.asarray(energy.costate0, float)
+    if not energy.success:
+        return _fail(energy, "minimum energy did not converge", hist, t)
+    y, eps, h2, ok = eps_ladder(tr, y, 1.0, eps_end)
+    hist += h2
+    if not ok:
+        r = _result(tr, newton(tr, y, eps, maxfev=1), eps, hist, t)
+        r.success, r.status = False, int(Status.CONTINUATION_STOPPED)
+        r.message = f"eps ladder stopped at eps = {eps:g}"
+        return r
+    trb = transcription(problem, elements, "fuel", True, tol)
+    sol = newton(trb, y, 0.0, method="hybr", maxfev=100)
+    hist.append({"eps": 0.0, "success": sol["success"], "residual_norm": sol["residual_norm"],
+                 "nfev": sol["nfev"]})
+    return _result(trb, sol, 0.0, hist, t)
+
+
+def _fail(res: LowThrustResult, msg: str, hist, t) -> LowThrustResult:
+    res.success = False
+    res.status = int(Status.CONTINUATION_STOPPED)
+    res.message = msg
+    res.history = hist
+    res.seconds = _time.perf_counter() - t
+    return res
+
+
+def solve_time(problem: LowThrustProblem, elements="mee", y0=None, *, tol=1e-12,
+               maxfev=200) -> LowThrustResult:
+    """Minimum time (f = 1, free tf, H(tf) = 0) from ``y0 = (p0, tf)`` (scaled)."""
+    t = _time.perf_counter()
+    if problem.tof is not None:
+        problem = problem.with_tof(None)
+    tr = transcription(problem, elements, "time", False, tol)
+    if y0 is None:
+        raise InvalidInputError("y0", None, "an initial guess (p0, tf) for minimum time; see thrust_ladder")
+    sol = newton(tr, np.asarray(y0, float), 1.0, method="hybr", maxfev=maxfev)
+    hist = [{"T_max": problem.T_max, "success": sol["success"], "residual_norm": sol["residual_norm"],
+             "nfev": sol["nfev"]}]
+    return _result(tr, sol, 1.0, hist, t)
+
+
+def thrust_ladder(problem: LowThrustProblem, T_end: float, y0, *, elements="mee", tol=1e-12,
+                  step=0.15, step_min=1e-3, step_max=0.3, callback=None) -> LowThrustResult:
+    """Minimum-time continuation on the thrust level, in log T, from ``problem.T_max`` to ``T_end``.
+
+    Warm start by secant extrapolation of the two last solutions (in log T); the step is
+    halved on failure and grown by 1.5 on success.  ``y0`` solves the first level.
+    """
+    t = _time.perf_counter()
+    x0 = math.log(problem.T_max)
+    x1 = math.log(float(T_end))
+    sgn = 1.0 if x1 > x0 else -1.0
+    res = solve_time(problem, elements, y0, tol=tol)
+    hist = list(res.history)
+    if not res.success:
+        return _fail(res, "first thrust level did not converge", hist, t)
+    pts = [(x0, np.asarray(res.unknowns, float))]
+    x = x0
+    h = step
+    while sgn * (x1 - x) > 1e-12:
+        xn = x + sgn * min(h, abs(x1 - x))
+        if len(pts) >= 2:
+            (xa, ya), (xb, yb) = pts[-2], pts[-1]
+            yg = yb + (yb - ya) * (xn - xb) / (xb - xa)
+        else:
+            yg = pts[-1][1]
+        pb = problem.with_thrust(math.exp(xn)).with_tof(None)
+        trn = transcription(pb, elements, "time", False, tol)
+        sol = newton(trn, yg, 1.0, method="hybr", maxfev=60)
+        row = {"T_max": math.exp(xn), "success": sol["success"], "residual_norm": sol["residual_norm"],
+               "nfev": sol["nfev"], "tf_h": float(sol["x"][-1] * trn.scaling.time / 3600.0)}
+        hist.append(row)
+        log.info("thrust ladder %s", row)
+        if callback is not None and callback(row):
+            break
+        if sol["success"]:
+            pts.append((xn, sol["x"]))
+            x = xn
+            h = min(step_max, h * 1.5)
+            last = (trn, sol)
+            _TRANSCRIPTIONS.pop((pb, str(elements), "time", False, tol), None) if len(pts) > 3 else None
+        else:
+            h *= 0.5
+            if h < step_min:
+                r = _result(trn, sol, 1.0, hist, t)
+                r.success, r.status = False, int(Status.CONTINUATION_STOPPED)
+                r.message = f"thrust ladder stopped at T = {math.exp(x):.4g} N"
+                return r
+    trn, sol = last if len(pts) > 1 else (transcription(problem.with_tof(None), elements, "time"), {
+        "x": pts[-1][1], "success": True, "message": "", "residual_norm": res.residual_norm})
+    return _result(trn, sol, 1.0, hist, t)
+
+
+def solve(problem: LowThrustProblem, objective="fuel", elements="cartesian", **kw) -> LowThrustResult:
+    """Dispatch on ``objective``: "energy", "fuel" or "time"."""
+    if objective == "energy":
+        return solve_energy(problem, elements, **kw)
+    if objective == "fuel":
+        return solve_fuel(problem, elements, **kw)
+    if objective == "time":
+        return solve_time(problem, elements, **kw)
+    raise InvalidInputError("objective", objective, "'time', 'energy' or 'fuel'")

@@ -1,0 +1,422 @@
+"""Hamiltonian flows, arc by arc, with exact switching and the state transition matrix.
+
+A :class:`Flow` integrates ``z = (x, lam)`` with heyoka's Taylor integrator.
+For a bang-bang model the switching function ``S`` is a terminal event: the
+integrator stops at each root (located to machine precision by heyoka's
+polynomial root finder), the throttle flips, the integration goes on to ``tf``.
+The arc sequence is an output.
+
+With ``stm=True`` the variational equations (``hy.var_ode_sys``, order 1,
+w.r.t. ``z0`` and the user parameters) are integrated alongside.  The STM is
+restarted at identity on every arc and the arcs are composed with the
+saltation matrix of each switch (the jump due to the switching time's
+dependence on the unknowns)::
+
+    Phi+ = (I + (f+ - f-) dS^T / (dS . f-)) Phi-
+    D+   = (I + (f+ - f-) dS^T / (dS . f-)) D-  + (f+ - f-) S_p^T / (dS . f-)
+
+so ``res.stm`` is the exact derivative ``dz(tf)/dz(t0)`` across structure.
+
+The integrators are compiled once per (model, tol, stm) and kept: a call only
+sets time, state and parameters in place.  See docs/design/engine.md.
+"""
+
+from __future__ import annotations
+
+import logging
+import time as _time
+import weakref
+from dataclasses import dataclass, field
+from typing import Any
+
+import heyoka as hy
+import numpy as np
+
+from lawden.errors import InvalidInputError
+from lawden.pmp.model import Model
+
+__all__ = ["Arc", "Flow", "FlowResult"]
+
+log = logging.getLogger(__name__)
+
+_TIME_LIMIT = hy.taylor_outcome.time_limit
+_CACHE: weakref.WeakKeyDictionary[Model, dict[tuple, Any]] = weakref.WeakKeyDictionary()
+
+
+@dataclass(frozen=True)
+class Arc:
+    """One arc of constant throttle: ``[t_start, t_end]`` with throttle ``u``
+    (1.0 burn / 0.0 coast for bang-bang; ``nan`` for a smooth law)."""
+
+    t_start: float
+    t_end: float
+    u: float
+
+    @property
+    def duration(self) -> float:
+        return self.t_end - self.t_start
+
+
+@dataclass
+class FlowResult:
+    """Outcome of one flow (units of the model).
+
+    Attributes
+    ----------
+    zf : ndarray (2n,)
+        Extended state at ``tf``.
+    arcs : list of Arc
+    switch_times : ndarray (k,)
+    stm : ndarray (2n, 2n) or None
+        ``dz(tf)/dz(t0)`` including the switching jumps.
+    dzf_dtf : ndarray (2n,)
+        ``dz(tf)/dtf`` = rhs at ``tf``.
+    dzf_dt0 : ndarray (2n,) or None
+        ``dz(tf)/dt0`` = ``-stm @ rhs(z0)`` (autonomous models; ``stm=True``).
+    dzf_dp : ndarray (2n, np) or None
+        Sensitivity to the user runtime parameters.
+    dzf_dts : ndarray (2n, k) or None
+        Sensitivity to the imposed switching times (:meth:`Flow.with_structure`).
+    nsteps : int
+    success : bool
+    message : str
+    """
+
+    zf: np.ndarray
+    arcs: list[Arc]
+    switch_times: np.ndarray
+    t0: float
+    tf: float
+    u0: float
+    stm: np.ndarray | None = None
+    dzf_dtf: np.ndarray | None = None
+    dzf_dt0: np.ndarray | None = None
+    dzf_dp: np.ndarray | None = None
+    dzf_dts: np.ndarray | None = None
+    nsteps: int = 0
+    success: bool = True
+    message: str = ""
+    structure_imposed: bool = False
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def structure(self) -> str:
+        """Arc structure as a string, e.g. ``"101"`` (burn-coast-burn)."""
+        return "".join("1" if a.u > 0.5 else "0" for a in self.arcs)
+
+
+class Flow:
+    """Flow of a :class:`~lawden.pmp.Model` (compiled lazily, reused for every call).
+
+    Parameters
+    ----------
+    model : Model
+    tol : float
+        Taylor integrator tolerance (absolute and relative), e.g. 1e-12.
+    stm : bool
+        Integrate the variational equations too (``res.stm``, ``res.dzf_dp``).
+    compact_mode : bool or None
+        heyoka compact mode; ``None`` picks it per integrator (off for the plain
+        flow, on for the variational one, see docs/design/engine.md).
+    max_switches : int
+        A flow with more switches fails (chattering guard).
+    """
+
+    def __init__(
+        self,
+        model: Model,
+        tol: float = 1e-12,
+        stm: bool = False,
+        compact_mode: bool | None = None,
+        max_switches: int = 100,
+    ) -> None:
+        if not isinstance(model, Model):
+            raise InvalidInputError("model", model, "a lawden.pmp.Model")
+        if not (0.0 < float(tol) < 1.0):
+            raise InvalidInputError("tol", tol, "a tolerance in (0, 1)")
+        self.model = model
+        self.tol = float(tol)
+        self.stm = bool(stm)
+        self.compact_mode = compact_mode
+        self.max_switches = int(max_switches)
+        self._n2 = 2 * model.n
+        self._np = model.n_params
+        self._nargs = self._n2 + self._np
+        init = np.zeros((self._n2, self._nargs))
+        init[:, : self._n2] = np.eye(self._n2)
+        self._var_init = init.reshape(-1)
+        self.compile_time = 0.0
+
+    # -- integrators -----------------------------------------------------
+    def _integrator(self, var: bool) -> Any:
+        cm = self.compact_mode if self.compact_mode is not None else var
+        key = (self.tol, var, cm)
+        cache = _CACHE.setdefault(self.model, {})
+        ta = cache.get(key)
+        if ta is not None:
+            return ta
+        t_start = _time.perf_counter()
+        m = self.model
+        sys = m.ode_system()
+        npf = m.n_params + (2 if m.bang_bang else 0)
+        events = []
+        if m.bang_bang:
+            # Event g = S * par[np+1] + (1 - par[np+1]): par[np+1] = 1 enables
+            # the switching event, 0 disables it (imposed structure, sampling).
+            en = hy.par[m.n_params + 1]
+            events = [hy.t_event(m.switching * en + (1.0 - en))]
+        z0 = np.zeros(self._n2)
+        z0[: m.n] = 1.0  # dummy non-singular state for construction
+        kw = dict(tol=self.tol, compact_mode=cm, pars=np.zeros(npf))
+        if events:
+            kw["t_events"] = events
+        if var:
+            vargs = list(m.variables) + [hy.par[i] for i in range(m.n_params)]
+            vsys = hy.var_ode_sys(sys, vargs, order=1)
+            ta = hy.taylor_adaptive(vsys, z0, **kw)
+        else:
+            ta = hy.taylor_adaptive(sys, z0, **kw)
+        dt = _time.perf_counter() - t_start
+        self.compile_time += dt
+        log.debug("compiled %s integrator (var=%s, compact=%s) in %.2f s", m.name, var, cm, dt)
+        cache[key] = ta
+        return ta
+
+    def compile(self) -> float:
+        """Compile the integrator(s) this flow uses now; return the time spent [s]."""
+        t = _time.perf_counter()
+        self._integrator(self.stm)
+        m = self.model
+        _ = m._cf_rhs, m._cf_H
+        if m.bang_bang:
+            _ = m._cf_S, m._cf_S_grad
+        return _time.perf_counter() - t
+
+    # -- input checks ----------------------------------------------------
+    def _iv(self, t0: float, z0: Any, tf: float, params: Any) -> tuple[float, np.ndarray, float, np.ndarray]:
+        t0 = float(t0)
+        tf = float(tf)
+        if not (np.isfinite(t0) and np.isfinite(tf) and tf > t0):
+            raise InvalidInputError("tf", tf, f"a finite final time > t0 = {t0}")
+        z0 = np.asarray(z0, dtype=float).reshape(-1)
+        if z0.size != self._n2 or not np.all(np.isfinite(z0)):
+            raise InvalidInputError("z0", z0, f"{self._n2} finite values (state, costate)")
+        p = self.model.full_params(params)
+        if not np.all(np.isfinite(p)):
+            raise InvalidInputError("params", params, "finite values")
+        return t0, z0, tf, p[: self._np]
+
+    def _u_initial(self, z0: np.ndarray, p: np.ndarray, u0: float | None) -> float:
+        if not self.model.bang_bang:
+            return float("nan")
+        if u0 is None:
+            return 1.0 if float(self.model.switching_fn(z0, p)[0]) > 0.0 else 0.0
+        u0 = float(u0)
+        if u0 not in (0.0, 1.0):
+            raise InvalidInputError("u0", u0, "0.0 (coast), 1.0 (burn) or None")
+        return u0
+
+    def _reset(self, ta: Any, var: bool, t0: float, z0: np.ndarray, p: np.ndarray, u: float, events: bool) -> None:
+        ta.time = t0
+        st = ta.state
+        st[: self._n2] = z0
+        if var:
+            st[self._n2 :] = self._var_init
+        pars = ta.pars
+        pars[: self._np] = p
+        if self.model.bang_bang:
+            pars[self._np] = u
+            pars[self._np + 1] = 1.0 if events else 0.0
+            ta.reset_cooldowns()
+
+    def _jump(self, z: np.ndarray, p: np.ndarray, u_minus: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Saltation matrix at a switch and its parameter term; also f- - f+."""
+        m = self.model
+        fm = m.rhs_fn(z, p, u_minus)
+        fp = m.rhs_fn(z, p, 1.0 - u_minus)
+        _, dS, dSp = m.switching_grad_fn(z, p)
+        den = float(dS @ fm)
+        if den == 0.0 or not np.isfinite(den):
+            raise _TangentialSwitch(den)
+        df = fp - fm
+        J = np.eye(self._n2) + np.outer(df, dS) / den
+        Jp = np.outer(df, dSp) / den
+        return J, Jp, -df
+
+    # -- public API ------------------------------------------------------
+    def __call__(self, t0: float, z0: Any, tf: float, params: Any, u0: float | None = None) -> FlowResult:
+        """Flow from ``(t0, z0)`` to ``tf``; the arcs follow the sign of S.
+
+        Parameters
+        ----------
+        t0, tf : float
+            Initial and final times (``tf > t0``), model time units.
+        z0 : array_like (2n,)
+            Initial state and costate.
+        params : array_like (np,)
+            Runtime parameters.
+        u0 : {None, 0.0, 1.0}
+            Throttle on the first arc; None: from the sign of ``S(z0)``.
+        """
+        t0, z0, tf, p = self._iv(t0, z0, tf, params)
+        u = self._u_initial(z0, p, u0)
+        return self._run(t0, z0, tf, p, u, None)
+
+    def with_structure(
+        self, t0: float, z0: Any, switch_times: Any, tf: float, params: Any, u0: float
+    ) -> FlowResult:
+        """Flow with the switching times imposed (no event detection).
+
+        The throttle starts at ``u0`` and flips at each of ``switch_times``
+        (non-decreasing, inside ``[t0, tf]``).  With ``stm=True`` the result
+        has ``dzf_dts`` (2n, k): ``Phi(tf, ts_k) (f-(ts_k) - f+(ts_k))``.
+        """
+        t0, z0, tf, p = self._iv(t0, z0, tf, params)
+        if not self.model.bang_bang:
+            raise InvalidInputError("model", self.model.name, "a bang-bang model")
+        ts = np.asarray(switch_times, dtype=float).reshape(-1)
+        if ts.size and (np.any(np.diff(ts) < 0) or ts[0] < t0 or ts[-1] > tf or not np.all(np.isfinite(ts))):
+            raise InvalidInputError("switch_times", ts, f"non-decreasing times in [t0, tf] = [{t0}, {tf}]")
+        u = self._u_initial(z0, p, u0)
+        return self._run(t0, z0, tf, p, u, ts)
+
+    def _run(self, t0: float, z0: np.ndarray, tf: float, p: np.ndarray, u: float, imposed: np.ndarray | None) -> FlowResult:
+        var = self.stm
+        ta = self._integrator(var)
+        m = self.model
+        events = m.bang_bang and imposed is None
+        self._reset(ta, var, t0, z0, p, u, events)
+        n2 = self._n2
+        u_first = u
+        arcs: list[Arc] = []
+        switches: list[float] = []
+        nsteps = 0
+        success, message = True, "reached tf"
+        Phi = np.eye(n2) if var else None
+        D = np.zeros((n2, self._np)) if var else None
+        arc_psi: list[np.ndarray] = []  # per-arc STMs (imposed structure)
+        dts_cols: list[np.ndarray] = []
+        t = t0
+        k = 0
+        while True:
+            t_target = tf if imposed is None or k >= imposed.size else float(imposed[k])
+            if t_target > t:
+                res = ta.propagate_until(t_target)
+                oc = res[0]
+                nsteps += res[3]
+            else:
+                oc = _TIME_LIMIT
+            if var:
+                M = ta.state[n2:].reshape(n2, self._nargs)
+                Psi = M[:, :n2]
+                Phi = Psi @ Phi
+                D = Psi @ D + M[:, n2:]
+                if imposed is not None:
+                    arc_psi.append(Psi.copy())
+            t_now = ta.time
+            if oc == _TIME_LIMIT:
+                arcs.append(Arc(t, t_now, u))
+                if imposed is None or k >= imposed.size:
+                    break
+                # imposed switch k
+                z = ta.state[:n2].copy()
+                if var:
+                    fm = m.rhs_fn(z, p, u)
+                    fp = m.rhs_fn(z, p, 1.0 - u)
+                    dts_cols.append(fm - fp)
+                switches.append(t_now)
+                k += 1
+            elif int(oc) == -1:  # terminal event 0: S = 0
+                arcs.append(Arc(t, t_now, u))
+                switches.append(t_now)
+                if len(switches) > self.max_switches:
+                    success, message = False, f"more than {self.max_switches} switches (chattering?)"
+                    break
+                if var:
+                    z = ta.state[:n2].copy()
+                    try:
+                        J, Jp, _ = self._jump(z, p, u)
+                    except _TangentialSwitch as e:
+                        success, message = False, f"tangential switch at t = {t_now} (dS.f = {e.args[0]})"
+                        break
+                    Phi = J @ Phi
+                    D = J @ D + Jp
+            else:
+                success, message = False, f"integration stopped at t = {t_now}: {oc}"
+                arcs.append(Arc(t, t_now, u))
+                break
+            if var:
+                ta.state[n2:] = self._var_init
+            u = 1.0 - u
+            ta.pars[self._np] = u
+            t = t_now
+        zf = ta.state[:n2].copy()
+        u_last = arcs[-1].u if m.bang_bang else None
+        res = FlowResult(
+            zf=zf,
+            arcs=arcs,
+            switch_times=np.array(switches),
+            t0=t0,
+            tf=tf,
+            u0=u_first,
+            nsteps=int(nsteps),
+            success=success and bool(np.all(np.isfinite(zf))),
+            message=message,
+            structure_imposed=imposed is not None,
+        )
+        res.dzf_dtf = m.rhs_fn(zf, p, u_last)
+        if var:
+            res.stm = Phi
+            res.dzf_dp = D
+            res.dzf_dt0 = -Phi @ m.rhs_fn(z0, p, u_first if m.bang_bang else None)
+            if imposed is not None:
+                # dzf/dts_k = Phi(tf, ts_k) (f- - f+): suffix products of the arc STMs.
+                cols = np.zeros((n2, len(dts_cols)))
+                suffix = np.eye(n2)
+                for j in range(len(arc_psi) - 1, 0, -1):
+                    suffix = suffix @ arc_psi[j]
+                    if j - 1 < len(dts_cols):
+                        cols[:, j - 1] = suffix @ dts_cols[j - 1]
+                res.dzf_dts = cols
+        return res
+
+    def sample(
+        self, t0: float, z0: Any, tf: float, params: Any, u0: float | None = None, n: int = 400
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Dense output: ``(t (N,), z (N, 2n), u (N,))``.
+
+        The grid has about ``n`` points uniformly in ``[t0, tf]`` plus both ends
+        of every arc (a switching time appears twice, once per throttle value).
+        """
+        plain = Flow(self.model, self.tol, stm=False, compact_mode=self.compact_mode, max_switches=self.max_switches)
+        res = plain(t0, z0, tf, params, u0)
+        return plain._sample_arcs(res, z0, params, n)
+
+    def sample_structure(
+        self, t0: float, z0: Any, switch_times: Any, tf: float, params: Any, u0: float, n: int = 400
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Dense output of :meth:`with_structure` (same layout as :meth:`sample`)."""
+        plain = Flow(self.model, self.tol, stm=False, compact_mode=self.compact_mode, max_switches=self.max_switches)
+        res = plain.with_structure(t0, z0, switch_times, tf, params, u0)
+        return plain._sample_arcs(res, z0, params, n)
+
+    def _sample_arcs(self, res: FlowResult, z0: Any, params: Any, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        ta = self._integrator(False)
+        _, z0, _, p = self._iv(res.t0, z0, res.tf, params)
+        self._reset(ta, False, res.t0, z0, p, res.u0, False)
+        grid = np.linspace(res.t0, res.tf, max(int(n), 2))
+        ts, zs, us = [], [], []
+        for arc in res.arcs:
+            inner = grid[(grid > arc.t_start) & (grid < arc.t_end)]
+            g = np.concatenate(([arc.t_start], inner, [arc.t_end]))
+            if self.model.bang_bang:
+                ta.pars[self._np] = arc.u
+            out = ta.propagate_grid(g)
+            zs.append(np.asarray(out[-1])[:, : self._n2].copy())
+            ts.append(g)
+            us.append(np.full(g.size, arc.u))
+        return np.concatenate(ts), np.vstack(zs), np.concatenate(us)
+
+
+class _TangentialSwitch(Exception):
+    pass

@@ -1,0 +1,278 @@
+"""Models written once as their Hamiltonian.
+
+A :class:`ModelBuilder` hands out heyoka symbols for the state ``x``, the
+costate ``lam``, the runtime parameters ``p`` (``hy.par[i]``) and the throttle
+``u``.  The user writes the Hamiltonian, already maximized over the thrust
+direction (primer), and :meth:`ModelBuilder.build` derives everything else by
+symbolic differentiation (Pontryagin maximum form):
+
+* state equations ``x' = dH/dlam``, costate equations ``lam' = -dH/dx``;
+* for a bang-bang model the switching function ``S = dH/du`` (``u = 1`` where
+  ``S > 0``, else ``0``);
+* for a smooth model the throttle law ``u := law(x, lam, p)`` substituted in
+  ``H`` *before* differentiation.
+
+Internally the throttle of a bang-bang model is the extra runtime parameter
+``hy.par[n_params]``, so one compiled integrator serves every arc.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import heyoka as hy
+import numpy as np
+
+from lawden.errors import InvalidInputError
+
+__all__ = ["ModelBuilder", "Model"]
+
+_U_NAME = "u"
+
+
+class ModelBuilder:
+    """Symbols for writing a Hamiltonian and the :meth:`build` step.
+
+    Parameters
+    ----------
+    name : str
+        Model name (used in logs and cache keys).
+    state : sequence of str
+        State component names, e.g. ``("r", "phi", "v", "gamma", "m")``.
+    params : sequence of str
+        Runtime parameter names; ``b.p[i]`` is ``hy.par[i]``.
+
+    Attributes
+    ----------
+    x : tuple of heyoka.expression
+        State variables.
+    lam : tuple of heyoka.expression
+        Costate variables, named ``"lam_<state>"``.
+    p : tuple of heyoka.expression
+        Runtime parameters ``hy.par[0..np-1]``.
+    u : heyoka.expression
+        The throttle symbol (variable ``"u"``), ``u`` in [0, 1].
+    """
+
+    def __init__(self, name: str, state: Sequence[str], params: Sequence[str] = ()) -> None:
+        state = tuple(str(s) for s in state)
+        params = tuple(str(s) for s in params)
+        if not state:
+            raise InvalidInputError("state", state, "at least one state name")
+        if len(set(state)) != len(state):
+            raise InvalidInputError("state", state, "distinct state names")
+        if _U_NAME in state:
+            raise InvalidInputError("state", state, f"names other than the throttle {_U_NAME!r}")
+        self.name = str(name)
+        self.state_names = state
+        self.costate_names = tuple("lam_" + s for s in state)
+        self.param_names = params
+        self.x = tuple(hy.make_vars(*state)) if len(state) > 1 else (hy.make_vars(*state),)
+        lam = hy.make_vars(*self.costate_names)
+        self.lam = tuple(lam) if len(state) > 1 else (lam,)
+        self.p = tuple(hy.par[i] for i in range(len(params)))
+        self.u = hy.expression(_U_NAME)
+
+    def build(self, H: hy.expression, throttle_law: hy.expression | None = None) -> Model:
+        """Differentiate ``H`` into a :class:`Model`.
+
+        Parameters
+        ----------
+        H : heyoka.expression
+            Hamiltonian (maximum form), a function of ``x``, ``lam``, ``p`` and ``u``.
+        throttle_law : heyoka.expression, optional
+            Smooth throttle ``u(x, lam, p)``, substituted in ``H`` before
+            differentiation.  It must be the maximizer of ``H`` over ``u`` (put the
+            regularization, e.g. an eps log-barrier, into ``H``): then by the envelope
+            theorem the derived equations are the Pontryagin ones.  If omitted the model
+            is bang-bang and ``H`` must be affine in ``u``.
+        """
+        n = len(self.x)
+        npar = len(self.p)
+        allowed = set(self.state_names) | set(self.costate_names) | {_U_NAME}
+        bad = set(hy.get_variables(H)) - allowed
+        if bad:
+            raise InvalidInputError("H", sorted(bad), f"variables among {sorted(allowed)}")
+        u_par = hy.par[npar]
+        if throttle_law is None:
+            S = hy.diff(H, self.u)
+            if _U_NAME in hy.get_variables(S):
+                raise InvalidInputError("H", H, "a Hamiltonian affine in the throttle u")
+            Hs = H
+        else:
+            if _U_NAME in hy.get_variables(throttle_law):
+                raise InvalidInputError("throttle_law", throttle_law, "a law free of u")
+            Hs = hy.subs(H, {_U_NAME: throttle_law})
+            S = None
+        dx = [hy.diff(Hs, lv) for lv in self.lam]  # x' = dH/dlam
+        dlam = [-hy.diff(Hs, xv) for xv in self.x]  # lam' = -dH/dx
+        rhs = dx + dlam
+        # Internal forms with u -> par[npar] (bang-bang) for the integrators.
+        if throttle_law is None:
+            rhs_int = [hy.subs(e, {_U_NAME: u_par}) for e in rhs]
+            H_int = hy.subs(H, {_U_NAME: u_par})
+        else:
+            rhs_int = list(rhs)
+            H_int = Hs
+        return Model(
+            name=self.name,
+            n=n,
+            state_names=self.state_names,
+            costate_names=self.costate_names,
+            param_names=self.param_names,
+            hamiltonian=Hs,
+            switching=S,
+            rhs=tuple(rhs),
+            throttle_law=throttle_law,
+            _vars=tuple(self.x) + tuple(self.lam),
+            _rhs_int=tuple(rhs_int),
+            _H_int=H_int,
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class Model:
+    """An immutable Pontryagin model (built by :class:`ModelBuilder`).
+
+    Attributes
+    ----------
+    name : str
+    n : int
+        State dimension; the extended state ``z = (x, lam)`` has size ``2 n``.
+    state_names, costate_names, param_names : tuple of str
+    hamiltonian : heyoka.expression
+        H (with the throttle law substituted for a smooth model).
+    switching : heyoka.expression or None
+        ``S = dH/du`` (bang-bang) or None (smooth).
+    rhs : tuple of heyoka.expression
+        The ``2 n`` right-hand sides ``(dH/dlam, -dH/dx)``; ``u`` appears as a
+        symbol for a bang-bang model.
+    throttle_law : heyoka.expression or None
+    """
+
+    name: str
+    n: int
+    state_names: tuple[str, ...]
+    costate_names: tuple[str, ...]
+    param_names: tuple[str, ...]
+    hamiltonian: Any
+    switching: Any
+    rhs: tuple[Any, ...]
+    throttle_law: Any = None
+    _vars: tuple[Any, ...] = field(default=(), repr=False)
+    _rhs_int: tuple[Any, ...] = field(default=(), repr=False)
+    _H_int: Any = field(default=None, repr=False)
+
+    # -- basic properties ------------------------------------------------
+    @property
+    def bang_bang(self) -> bool:
+        """True if the throttle is decided by the sign of the switching function."""
+        return self.switching is not None
+
+    @property
+    def n_params(self) -> int:
+        """Number of user runtime parameters."""
+        return len(self.param_names)
+
+    @property
+    def variables(self) -> tuple[Any, ...]:
+        """The ``2 n`` heyoka variables ``(x, lam)``."""
+        return self._vars
+
+    def ode_system(self) -> list[tuple[Any, Any]]:
+        """``[(var, rhs)]`` pairs with the throttle as ``hy.par[n_params]`` (bang-bang)."""
+        return list(zip(self._vars, self._rhs_int, strict=True))
+
+    def full_params(self, params: Any, u: float | None = None) -> np.ndarray:
+        """User parameters with the internal throttle parameter appended (bang-bang)."""
+        p = np.asarray(params, dtype=float).reshape(-1)
+        if p.size != self.n_params:
+            raise InvalidInputError("params", params, f"{self.n_params} values {self.param_names}")
+        if self.bang_bang:
+            return np.append(p, 0.0 if u is None else float(u))
+        return p
+
+    # -- compiled numeric helpers (hy.cfunc, compiled lazily, cached) ----------
+    @functools.cached_property
+    def _cf_H(self) -> Any:
+        return hy.cfunc([self._H_int], list(self._vars))
+
+    @functools.cached_property
+    def _cf_rhs(self) -> Any:
+        return hy.cfunc(list(self._rhs_int), list(self._vars))
+
+    @functools.cached_property
+    def _cf_S(self) -> Any:
+        if self.switching is None:
+            return None
+        return hy.cfunc([self.switching], list(self._vars))
+
+    @functools.cached_property
+    def _cf_S_grad(self) -> Any:
+        """S and its gradient w.r.t. z (2n) and the user params (np): 1 + 2n + np outputs."""
+        if self.switching is None:
+            return None
+        S = self.switching
+        outs = [S] + [hy.diff(S, v) for v in self._vars]
+        outs += [hy.diff(S, hy.par[i]) for i in range(self.n_params)]
+        return hy.cfunc(outs, list(self._vars))
+
+    def _call(self, cf: Any, z: Any, params: Any, u: float | None) -> np.ndarray:
+        z = np.ascontiguousarray(z, dtype=float)
+        if z.shape[0] != 2 * self.n:
+            raise InvalidInputError("z", z.shape, f"shape ({2 * self.n},) or ({2 * self.n}, N)")
+        pars = self.full_params(params, u)[: cf.nparams]
+        if z.ndim == 2:
+            pars = np.repeat(pars[:, None], z.shape[1], axis=1)
+        return cf(z, pars=pars)
+
+    def hamiltonian_fn(self, z: Any, params: Any, u: float | None = None) -> np.ndarray:
+        """H at ``z`` (shape (2n,) or (2n, N)); returns shape (1,) or (1, N).
+
+        For a bang-bang model ``u=None`` means the maximizing throttle (``S > 0``).
+        """
+        if self.bang_bang and u is None:
+            z = np.asarray(z, dtype=float)
+            S = self.switching_fn(z, params)
+            u0 = self._call(self._cf_H, z, params, 0.0)
+            u1 = self._call(self._cf_H, z, params, 1.0)
+            return np.where(S > 0, u1, u0)
+        return self._call(self._cf_H, z, params, u)
+
+    def switching_fn(self, z: Any, params: Any) -> np.ndarray:
+        """S(z) (shape (1,) or (1, N)); raises for a smooth model."""
+        if self._cf_S is None:
+            raise InvalidInputError("model", self.name, "a bang-bang model (no switching function)")
+        return self._call(self._cf_S, z, params, 0.0)
+
+    def switching_grad_fn(self, z: Any, params: Any) -> tuple[float, np.ndarray, np.ndarray]:
+        """``(S, dS/dz (2n,), dS/dparams (np,))`` at one point ``z`` (2n,)."""
+        out = self._call(self._cf_S_grad, z, params, 0.0)
+        n2 = 2 * self.n
+        return float(out[0]), out[1 : 1 + n2], out[1 + n2 :]
+
+    @functools.cached_property
+    def _cf_law(self) -> Any:
+        if self.throttle_law is None:
+            return None
+        return hy.cfunc([self.throttle_law], list(self._vars))
+
+    def throttle_fn(self, z: Any, params: Any) -> np.ndarray:
+        """The throttle chosen by the model at ``z`` (shape (1,) or (1, N)): the smooth law, or
+        ``1.0`` where ``S > 0`` else ``0.0`` (bang-bang)."""
+        if self.bang_bang:
+            return np.where(self.switching_fn(z, params) > 0, 1.0, 0.0)
+        return self._call(self._cf_law, z, params, None)
+
+    def rhs_fn(self, z: Any, params: Any, u: float | None = None) -> np.ndarray:
+        """``dz/dt`` (2n,) or (2n, N); ``u=None`` on a bang-bang model means the sign of S."""
+        if self.bang_bang and u is None:
+            z = np.asarray(z, dtype=float)
+            S = self.switching_fn(z, params)
+            f0 = self._call(self._cf_rhs, z, params, 0.0)
+            f1 = self._call(self._cf_rhs, z, params, 1.0)
+            return np.where(S > 0, f1, f0)
+        return self._call(self._cf_rhs, z, params, u)

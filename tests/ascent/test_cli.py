@@ -1,0 +1,71 @@
+"""``lawden ascent solve`` and the TOML case files."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from lawden.ascent.case import from_case, problem_from_dict
+from lawden.cli import app
+from lawden.errors import CaseFileError
+
+EX = Path(__file__).resolve().parents[2] / "examples" / "ascent"
+
+
+def test_cli_import_is_light():
+    code = ("import sys, lawden.cli; bad = [m for m in ('heyoka', 'scipy', 'lamberthub', 'matplotlib') "
+            "if m in sys.modules]; print(bad); sys.exit(1 if bad else 0)")
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True).returncode == 0
+
+
+def test_examples_parse_to_the_thesis_cases():
+    sso = from_case(EX / "sso.toml")
+    assert sso.vehicle.m0 == 40000.0 and sso.target.v_f == pytest.approx(7451.8, abs=0.05)
+    assert sso.limits.min_altitude == 120e3 and sso.limits.max_burns == 2
+    geo = from_case(EX / "geo.toml")
+    assert geo.target.v_f == pytest.approx(3074.66, abs=0.01)
+    assert from_case(EX / "sso_tf3183.toml").final_time == 3183.2
+
+
+def test_case_errors_name_the_field():
+    base = {"vehicle": {"m0_kg": 1e4, "thrust_N": 6.5e4, "isp_s": 350.0},
+            "ignition": {"altitude_km": 4000.0, "v_mps": 7700.0, "gamma_deg": 30.0},
+            "target": {"altitude_km": 35786.0}}
+    problem_from_dict(base)
+    with pytest.raises(CaseFileError, match="vehicle.thrust_n"):
+        problem_from_dict({**base, "vehicle": {"m0_kg": 1e4, "thrust_n": 6.5e4, "isp_s": 350.0}})
+    with pytest.raises(CaseFileError, match="ignition.v_mps"):
+        problem_from_dict({**base, "ignition": {"altitude_km": 4000.0, "v_mps": -1.0, "gamma_deg": 30.0}})
+    with pytest.raises(CaseFileError, match="final_time"):
+        problem_from_dict({**base, "final_time": "soon"})
+
+
+def test_solve_writes_json(tmp_path):
+    out = tmp_path / "out.json"
+    r = CliRunner().invoke(app, ["ascent", "solve", str(EX / "sso_x10.toml"), "--json", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "final mass" in r.output and "extremal" in r.output
+    d = json.loads(out.read_text())
+    for key in ("success", "route", "final_mass_kg", "final_time_s", "arcs", "costate0", "hamiltonian",
+                "residual_norm", "min_altitude_km", "final_polar_angle_deg", "losses", "history", "kind"):
+        assert key in d, key
+    assert d["success"] and d["route"] == "impulsive"
+    assert d["final_mass_kg"] == pytest.approx(22098.73, abs=0.2)
+    assert [a["kind"] for a in d["arcs"]] == ["burn", "coast", "burn"]
+    assert set(d["costate0"]) == {"si", "thesis", "units"}
+
+
+@pytest.mark.slow
+def test_solve_sso_example_with_plot(tmp_path):
+    out, png = tmp_path / "sso.json", tmp_path / "sso.png"
+    r = CliRunner().invoke(app, ["ascent", "solve", str(EX / "sso.toml"), "--json", str(out), "--plot", str(png)])
+    assert r.exit_code == 0, r.output
+    d = json.loads(out.read_text())
+    assert d["success"] and d["min_altitude_km"] >= 120.0 - 1e-3
+    assert d["final_mass_kg"] == pytest.approx(21295.6, abs=0.3)
+    assert png.stat().st_size > 10_000

@@ -1,0 +1,115 @@
+"""solve(problem): the valid extremals and the structure-constrained optimum, from scratch."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from lawden.ascent.problem import Limits, UpperStageProblem
+from lawden.ascent.solve import solve
+from lawden.errors import InvalidInputError
+
+DEG = math.pi / 180
+STRUCT = Limits(max_burns=2, first_burn_at_ignition=True)
+
+
+def _durations(res):
+    return np.array([a["end_s"] - a["start_s"] for a in res.arcs])
+
+
+def test_geo_table12_x1_extremal():
+    res = solve(UpperStageProblem.cerf2012_geo())
+    assert res.success and res.kind == "extremal" and res.route == "impulsive"
+    assert [a["kind"] for a in res.arcs] == ["burn", "coast", "burn"]
+    # Table 12 x1: 13.6 / 17934.0 / 173.6 s, t_f 18121.2 s (the issue's reproduction 13.61 / 17933.97 / 173.61)
+    np.testing.assert_allclose(_durations(res), [13.61, 17933.97, 173.61], atol=0.5)
+    assert res.final_time_s == pytest.approx(18121.2, abs=0.5)
+    th = res.costate0["thesis"]
+    assert th["p_r"] == pytest.approx(0.9818, rel=0.01)
+    assert th["p_v"] == pytest.approx(1874.2, rel=0.01)
+    assert th["p_gamma"] == pytest.approx(-25.9051, rel=0.01)
+    assert th["p_m"] == pytest.approx(0.64541, rel=0.01)
+    # Final mass: lawden 6454.33 kg.  It is m0 - q * (total burn time) exactly; the printed
+    # 6454.1 kg is 0.23 kg lower and not consistent with the printed durations at Isp 350 s
+    # (10000 - 65000/(350 g0) * (13.61 + 173.61) = 6454.50 kg); see docs/design/ascent-impulsive.md.
+    burn = sum(d for a, d in zip(res.arcs, _durations(res), strict=True) if a["kind"] == "burn")
+    q = 65000.0 / (350 * 9.80665)
+    assert res.final_mass_kg == pytest.approx(10000.0 - q * burn, abs=1e-6)
+    assert res.final_mass_kg == pytest.approx(6454.1, abs=0.3)
+    assert abs(res.hamiltonian) < 1e-6
+
+
+def test_sso_x10_table10_extremal():
+    res = solve(UpperStageProblem.cerf2012_sso().with_thrust(1800e3))
+    assert res.success and res.kind == "extremal"
+    np.testing.assert_allclose(_durations(res), [41.8, 2559.2, 2.1], atol=0.5)
+    assert res.final_mass_kg == pytest.approx(22098.73, abs=0.2)
+    assert res.costate0["thesis"]["p_gamma"] == pytest.approx(-9.7160, rel=0.01)
+
+
+def test_sso_structure_constrained_table10_x1_table8_row2():
+    res = solve(UpperStageProblem.cerf2012_sso(limits=STRUCT))
+    assert res.success
+    assert res.kind == "structure-constrained"
+    assert res.final_mass_kg == pytest.approx(22103.7, abs=0.2)
+    assert res.final_time_s == pytest.approx(4121.4, abs=0.5)
+    np.testing.assert_allclose(_durations(res), [380.8, 3682.7, 57.9], atol=0.5)
+    # free final time of the constrained problem: H = 0 (not the printed 1.155)
+    assert abs(res.hamiltonian) < 1e-6
+    assert res.min_altitude_km == pytest.approx(-700.0, abs=1.0)  # Table 8 row 2
+    th = res.costate0["thesis"]
+    assert th["p_r"] == pytest.approx(5.9049, rel=0.01)
+    assert th["p_v"] == pytest.approx(4998.7, rel=0.01)
+    assert th["p_gamma"] == pytest.approx(-10.921, rel=0.01)
+    assert th["p_m"] == pytest.approx(0.55287, rel=0.01)
+    d = json.loads(res.to_json())
+    assert d["kind"] == "structure-constrained" and d["verification"]["ok"]
+
+
+def test_sso_fixed_tf_table8_row1():
+    res = solve(UpperStageProblem.cerf2012_sso(final_time=3183.2))
+    assert res.success and res.kind == "extremal"
+    assert res.final_mass_kg == pytest.approx(21294.18, abs=0.2)
+    assert res.hamiltonian == pytest.approx(0.8337, abs=1e-3)
+    assert res.min_altitude_km == pytest.approx(120.0, abs=0.5)
+    assert res.final_polar_angle_deg == pytest.approx(203.2, abs=0.5)  # printed 230: a typo
+    # Table 8 costates are in the modified coordinates (eq. 76), per radian: map eq. 112 back
+    si = res.costate0["si"]
+    v0, g0 = 5500.0, 2.0 * DEG
+    A = np.array([[math.cos(g0), math.sin(g0)], [-v0 * math.sin(g0), v0 * math.cos(g0)]])
+    p_vd, p_vh = np.linalg.solve(A, [si["p_v"], si["p_gamma"]])
+    assert si["p_r"] * 1e3 == pytest.approx(6.500, rel=0.01)  # p_h (phi0 = 0)
+    assert p_vd * 1e3 == pytest.approx(6098.6, rel=0.01)
+    assert p_vh * 1e3 == pytest.approx(1912.1, rel=0.01)
+    assert si["p_m"] == pytest.approx(0.475, rel=0.01)
+
+
+@pytest.mark.slow
+def test_sso_final_time_continuation_best_acceptable_table8_row1():
+    # minimum altitude 120 km: the final-time continuation stops at the limit (Sec. 6.2.6)
+    lim = Limits(max_burns=2, first_burn_at_ignition=True, min_altitude=120e3)
+    res = solve(UpperStageProblem.cerf2012_sso(limits=lim))
+    assert res.success and res.kind == "extremal"
+    assert "final-time" in res.continuations
+    assert res.min_altitude_km == pytest.approx(120.0, abs=0.05)
+    # Table 8 row 1 is the continuation step at 3183.2 s (altitude 120.3 km); the bisected
+    # boundary lies 1.7 s later and its mass follows from dm_f/dt_f = H = 0.834 kg/s
+    assert res.final_time_s == pytest.approx(3183.2, abs=2.5)
+    assert res.final_mass_kg == pytest.approx(21294.18 + 0.8337 * (res.final_time_s - 3183.2), abs=0.2)
+    # the path passes by 3183.2 s within the history, and reports the unconstrained optimum
+    alt = res.alternatives["final_time_local_optimum"]
+    assert alt["final_mass_kg"] == pytest.approx(22103.7, abs=0.2)
+    assert alt["kind"] == "structure-constrained"
+    steps = sorted((h for h in res.history if h.get("parameter") == "final time" and h.get("success")
+                    and h["hamiltonian_kgps"] > 0), key=lambda h: h["final_time_s"])
+    assert len(steps) > 5
+    m = [h["final_mass_kg"] for h in steps]
+    assert all(b > a for a, b in zip(m, m[1:], strict=False))  # H = dm_f/dt_f > 0 along the path
+
+
+def test_invalid_route():
+    with pytest.raises(InvalidInputError, match="route"):
+        solve(UpperStageProblem.cerf2012_geo(), route="warp")

@@ -1,0 +1,82 @@
+"""Verification of upper-stage solutions: a wrong claim must be rejected."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lawden.ascent.impulsive import bi_impulse_for
+from lawden.ascent.problem import Limits, UpperStageProblem
+from lawden.ascent.shooting import solve_structure
+from lawden.ascent.thrust_continuation import initial_guess
+from lawden.ascent.verify import verify_solution
+
+STRUCT = Limits(max_burns=2, first_burn_at_ignition=True)
+
+
+@pytest.fixture(scope="module")
+def sso():
+    return UpperStageProblem.cerf2012_sso()
+
+
+@pytest.fixture(scope="module")
+def x1(sso):
+    """Table 10 x1 / Table 8 row 2: burn-coast-burn from ignition, free final time (22103.7 kg)."""
+    bi = bi_impulse_for(sso)
+    sol = solve_structure(sso, bi.costate0, initial_guess(sso, bi, sso.vehicle.thrust, None))
+    assert sol.success
+    return sol
+
+
+@pytest.fixture(scope="module")
+def x10(sso):
+    bi = bi_impulse_for(sso)
+    T = 10 * sso.vehicle.thrust
+    return solve_structure(sso, bi.costate0, initial_guess(sso, bi, T, None), thrust=T)
+
+
+def test_table10_x1_claimed_as_extremal_is_rejected(sso, x1):
+    rep = verify_solution(x1, sso, claim="extremal")
+    assert not rep.ok
+    assert rep.kind == "extremal"
+    value, tol, ok = rep.checks["switching_signs_kgps"]
+    assert not ok and value > 0.1  # S is wrong by more than 0.1 kg/s somewhere
+    # everything else holds: it is a solution of *some* problem
+    for name in ("repropagation_r_m", "repropagation_v_mps", "hamiltonian_drift_kgps", "free_time_H_kgps",
+                 "stationarity_ts1_kgps", "stationarity_ts2_kgps"):
+        assert rep.checks[name][2], name
+
+
+def test_table10_x1_without_structure_limits_is_rejected(sso, x1):
+    rep = verify_solution(x1, sso)  # no limits: no structure may be imposed
+    assert not rep.ok
+
+
+def test_table10_x1_is_a_structure_constrained_optimum(x1):
+    p = UpperStageProblem.cerf2012_sso(limits=STRUCT)
+    rep = verify_solution(x1, p)
+    assert rep.ok and rep.kind == "structure-constrained"
+    assert "S < 0 at ignition" in rep.message
+    assert x1.zf[4] * x1.scaled.M == pytest.approx(22103.7, abs=0.2)
+
+
+def test_x10_is_an_extremal(sso, x10):
+    rep = verify_solution(x10, sso)
+    assert rep.ok and rep.kind == "extremal"
+
+
+def test_perturbed_costate_fails_the_repropagation(sso, x10):
+    bad = type(x10)(**{**x10.__dict__, "p0": x10.p0 * np.array([1.0, 1.0, 1.0 + 1e-6, 1.0, 1.0])})
+    rep = verify_solution(bad, sso)
+    assert not rep.ok
+    assert not rep.checks["repropagation_r_m"][2] or not rep.checks["repropagation_v_mps"][2]
+
+
+def test_wrong_switching_time_fails_stationarity(sso, x10):
+    from lawden.ascent.shooting import Structure
+
+    st = x10.structure
+    moved = Structure(st.u0, st.ts + np.array([1e-3, 0.0]), st.tf)
+    bad = type(x10)(**{**x10.__dict__, "structure": moved})
+    rep = verify_solution(bad, sso, claim="structure-constrained")
+    assert not rep.ok

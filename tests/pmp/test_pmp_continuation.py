@@ -1,0 +1,130 @@
+r"""Continuation across a change of arc structure: a switch that appears at tf.
+
+Problem (same 1-D primer double integrator as the closed-form test, ``a = 1``): from rest,
+``x(T) = d`` fixed, final velocity free but penalized, maximize
+``-c(T) - (k/2) (v(T) - V)^2``.  Transversality: ``lam_v(T) = -k (v(T) - V)``.
+
+``lam_v`` is linear in time, ``S = |lam_v| - 1``.  For ``V`` near the coasting speed the
+solution is burn-coast ("10"): ``tau1 = T - sqrt(T^2 - 2 d)`` (independent of V) and
+``lam_v(T) = -k (tau1 - V)``.  When ``V`` decreases below ``V* = tau1 - 1/k``,
+``lam_v(T) < -1`` and a braking burn appears at ``tf`` ("101").  With ``T = 3, d = 1, k = 2``:
+``tau1 = 3 - sqrt 7 = 0.35424868893541``, ``V* = -0.14575131106459``.  The reference at
+the target ``V = -0.6`` comes from the two algebraic conditions of the "101" structure
+(distance and transversality, burn durations ``tau1``, ``tau3``) solved by scipy.optimize.fsolve,
+independent of any ODE flow::
+
+    T tau1 - tau1^2/2 - tau3^2/2 = d
+    1 - 2 (T - tau1) / (T - tau1 - tau3) = -k (tau1 - tau3 - V)
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import di_model
+from scipy.optimize import fsolve
+
+from lawden.pmp import Flow, continuation, pc_continuation, solve_shooting
+from lawden.results import Status
+
+T, D, K = 3.0, 1.0, 2.0
+TAU1 = T - math.sqrt(T**2 - 2 * D)
+V_STAR = TAU1 - 1 / K
+V0, V1 = 0.3, -0.6
+
+
+def _reference_101(V):
+    def eqs(w):
+        t1, t3 = w
+        return [T * t1 - t1**2 / 2 - t3**2 / 2 - D,
+                1 - 2 * (T - t1) / (T - t1 - t3) + K * (t1 - t3 - V)]
+
+    (t1, t3), info, ier, msg = fsolve(eqs, [0.4, 0.2], xtol=1e-12, full_output=True)
+    assert max(abs(e) for e in eqs((t1, t3))) < 1e-14, msg
+    return t1, T - t3
+
+
+@pytest.fixture(scope="module")
+def flow():
+    return Flow(di_model(), tol=1e-14, stm=True)
+
+
+def _F(flow, y, V):
+    r = flow(0.0, [0.0, 0.0, 0.0, y[0], y[1], -1.0], T, [1.0])
+    F = np.array([r.zf[0] - D, r.zf[4] + K * (r.zf[1] - V)])
+    Jy = r.stm[np.ix_([0, 4], [3, 4])].copy()
+    Jy[1] += K * r.stm[1, [3, 4]]
+    return F, Jy, np.array([0.0, -K]), r
+
+
+def test_discrete_continuation_crosses_switch_appearing_at_tf(flow):
+    def solve(V, y):
+        return solve_shooting(lambda yy: _F(flow, yy, V)[:2], y, jac=True, xtol=1e-14)
+
+    def record(res, V):
+        return {"structure": _F(flow, res.x, V)[3].structure}
+
+    res = continuation(solve, [0.5, 1.2], V0, V1, step=0.2, record=record)
+    print([(round(r["param"], 4), r["success"], r.get("structure")) for r in res.history])
+    assert res.success and res.status == Status.CONVERGED, res.message
+    assert res.param == V1
+    structures = [row["structure"] for row in res.history if row["success"]]
+    assert structures[0] == "10" and structures[-1] == "101"
+    r = _F(flow, res.x, V1)[3]
+    t1, t2 = _reference_101(V1)
+    assert np.allclose(r.switch_times, [t1, t2], rtol=0, atol=1e-9)
+    # the first arc is the structure-independent burn of the "10" family at V0
+    r0 = _F(flow, solve(V0, [0.5, 1.2]).x, V0)[3]
+    assert r0.structure == "10" and abs(r0.switch_times[0] - TAU1) < 1e-10
+
+
+def test_pc_continuation_crosses_switch_appearing_at_tf(flow):
+    seen = []
+
+    def F(y, V):
+        out = _F(flow, y, V)
+        return out[:3]
+
+    def record(y, V):
+        s = _F(flow, y, V)[3].structure
+        seen.append((V, s))
+        return {"structure": s}
+
+    res = pc_continuation(F, [0.5, 1.2], V0, V1, step=0.1, record=record)
+    assert res.success, res.message
+    assert res.param == V1
+    assert any(s == "10" and V > V_STAR for V, s in seen)
+    assert any(s == "101" and V < V_STAR for V, s in seen)
+    r = _F(flow, res.x, V1)[3]
+    t1, t2 = _reference_101(V1)
+    assert np.allclose(r.switch_times, [t1, t2], rtol=0, atol=1e-9)
+
+
+def test_continuation_stops_with_last_good_solution(flow):
+    """Beyond the reachable set (d too far for T at full thrust) the solve fails; the driver
+    halves to step_min and stops with a clear status and the last good solution."""
+
+    def solve(d, y):
+        def FJ(yy):
+            r = flow(0.0, [0.0, 0.0, 0.0, yy[0], yy[1], -1.0], T, [1.0])
+            return np.array([r.zf[0] - d, r.zf[1]]), r.stm[np.ix_([0, 1], [3, 4])]
+
+        return solve_shooting(FJ, y, jac=True, maxfev=50)
+
+    # rest-to-rest is feasible for d < T^2/4 = 2.25 only
+    res = continuation(solve, [1.0, 1.5], 1.0, 3.0, step=0.5, step_min=1e-3)
+    assert not res.success and res.status == Status.CONTINUATION_STOPPED
+    assert 2.0 < res.param < 2.25
+    assert res.solutions is not None and res.solutions.success
+    assert any(not row["success"] for row in res.history)
+
+
+def test_continuation_callback_stops(flow):
+    def solve(V, y):
+        return solve_shooting(lambda yy: _F(flow, yy, V)[:2], y, jac=True)
+
+    res = continuation(solve, [0.5, 1.2], V0, V1, step=0.1, callback=lambda row: row["param"] < 0.1)
+    assert res.status == Status.USER_STOP and not res.success
+    assert res.param < 0.1

@@ -1,0 +1,152 @@
+"""Model building (differentiation of H), flows of a smooth law, input checks, sampling."""
+
+from __future__ import annotations
+
+import math
+
+import heyoka as hy
+import numpy as np
+import pytest
+from conftest import di_model
+
+from lawden.errors import InvalidInputError
+from lawden.pmp import Flow, ModelBuilder, fd_jacobian
+
+
+def _smooth_model():
+    """Entropy-regularized throttle for a one-sided double integrator x'' = a u, c' = u:
+    H = lam_x v + u S - eps (u ln u + (1 - u) ln(1 - u)), S = a lam_v + lam_c, whose maximizer
+    is the logistic law u = (1 + tanh(S / (2 eps))) / 2; eps is a runtime parameter.
+    (No |lam_v| here: a kink crossed by a smooth flow spoils the Taylor error control.)"""
+    b = ModelBuilder("di_smooth", state=("x", "v", "c"), params=("a", "eps"))
+    x, v, c = b.x
+    lx, lv, lc = b.lam
+    a, eps = b.p
+    S = a * lv + lc
+    u = b.u
+    H = lx * v + u * S - eps * (u * hy.log(u) + (1.0 - u) * hy.log(1.0 - u))
+    return b.build(H, throttle_law=(1.0 + hy.tanh(S / (2.0 * eps))) / 2.0)
+
+
+def test_builder_differentiates_H():
+    m = di_model()
+    assert m.n == 3 and m.bang_bang
+    assert m.state_names == ("x", "v", "c")
+    assert m.costate_names == ("lam_x", "lam_v", "lam_c")
+    z = np.array([0.3, -0.2, 0.1, 0.7, -1.4, -1.0])
+    f1 = m.rhs_fn(z, [2.0], 1.0)
+    # x' = v, v' = u a sign(lam_v), c' = u, lam_x' = 0, lam_v' = -lam_x, lam_c' = 0
+    assert np.allclose(f1, [-0.2, -2.0, 1.0, 0.0, -0.7, 0.0], rtol=1e-15)
+    f0 = m.rhs_fn(z, [2.0], 0.0)
+    assert np.allclose(f0, [-0.2, 0.0, 0.0, 0.0, -0.7, 0.0])
+    S = m.switching_fn(z, [2.0])[0]
+    assert S == pytest.approx(2.0 * 1.4 - 1.0)
+    # u=None: the maximizing throttle (S > 0 -> u = 1)
+    assert np.allclose(m.rhs_fn(z, [2.0]), f1)
+    assert m.hamiltonian_fn(z, [2.0])[0] == pytest.approx(0.7 * -0.2 + S)
+    assert m.throttle_fn(z, [2.0])[0] == 1.0
+    # vectorized evaluation (2n, N)
+    Z = np.column_stack([z, z * 0.5])
+    assert m.rhs_fn(Z, [2.0], 1.0).shape == (6, 2)
+
+
+def test_builder_rejects_bad_input():
+    with pytest.raises(InvalidInputError):
+        ModelBuilder("m", state=("x", "x"))
+    with pytest.raises(InvalidInputError):
+        ModelBuilder("m", state=("u",))
+    b = ModelBuilder("m", state=("x",), params=())
+    (x,) = b.x
+    (lx,) = b.lam
+    with pytest.raises(InvalidInputError, match="affine"):
+        b.build(lx * x + b.u**2)
+    with pytest.raises(InvalidInputError):
+        b.build(lx * x + hy.make_vars("y") * b.u)
+
+
+def test_flow_input_checks():
+    f = Flow(di_model())
+    z0 = [0, 0, 0, 1.0, 1.5, -1.0]
+    with pytest.raises(InvalidInputError, match="tf"):
+        f(1.0, z0, 0.5, [1.0])
+    with pytest.raises(InvalidInputError, match="z0"):
+        f(0.0, z0[:5], 1.0, [1.0])
+    with pytest.raises(InvalidInputError, match="params"):
+        f(0.0, z0, 1.0, [1.0, 2.0])
+    with pytest.raises(InvalidInputError, match="u0"):
+        f(0.0, z0, 1.0, [1.0], u0=0.5)
+    with pytest.raises(InvalidInputError, match="switch_times"):
+        f.with_structure(0.0, z0, [0.8, 0.2], 1.0, [1.0], 1.0)
+    with pytest.raises(InvalidInputError, match="tol"):
+        Flow(di_model(), tol=0.0)
+
+
+def test_one_dimensional_model():
+    """A 1-state model (make_vars returns a single expression): x' = u, cost -x."""
+    b = ModelBuilder("one", state=("x",))
+    (x,) = b.x
+    (lx,) = b.lam
+    m = b.build(lx * b.u - 0.5 * b.u)  # S = lam_x - 1/2, lam_x constant
+    r = Flow(m)(0.0, [0.0, 1.0], 2.0, [])
+    assert r.structure == "1" and r.zf[0] == pytest.approx(2.0)
+
+
+def test_smooth_law_flow_and_stm():
+    m = _smooth_model()
+    assert not m.bang_bang and m.switching is None
+    f = Flow(m, tol=1e-13, stm=True)
+    fp = Flow(m, tol=1e-13)
+    z0 = np.array([0.0, 0.0, 0.0, 1.0, 1.5, -1.0])
+    p = np.array([1.0, 0.1])
+    r = f(0.0, z0, 3.0, p)
+    assert len(r.arcs) == 1 and math.isnan(r.arcs[0].u) and r.switch_times.size == 0
+    # state equation: c' = u(law) in [0, 1]
+    assert 0.0 < r.zf[2] < 3.0
+    S0 = 1.0 * z0[4] + z0[5]
+    u0 = (1 + math.tanh(S0 / 0.2)) / 2
+    assert m.throttle_fn(z0, p)[0] == pytest.approx(u0, rel=1e-14)
+    # the law maximizes H, so substituting before differentiating gives c' = u (envelope theorem)
+    assert m.rhs_fn(z0, p)[2] == pytest.approx(u0, rel=1e-12)
+    assert m.rhs_fn(z0, p)[1] == pytest.approx(u0, rel=1e-12)
+    J = fd_jacobian(lambda z: fp(0.0, z, 3.0, p).zf, z0, rel_step=1e-7)
+    assert np.allclose(r.stm, J, rtol=1e-6, atol=1e-7)
+    P = fd_jacobian(lambda q: fp(0.0, z0, 3.0, q).zf, p, rel_step=1e-7)
+    assert np.allclose(r.dzf_dp, P, rtol=1e-6, atol=1e-7)
+    # H constant along the smooth flow
+    _, z, _ = fp.sample(0.0, z0, 3.0, p, n=200)
+    H = m.hamiltonian_fn(z.T, p).ravel()
+    assert np.max(np.abs(H - H[0])) < 1e-11
+
+
+def test_bang_bang_stm_and_dt0_match_fd():
+    """dzf/dz0 across two switches and dzf/dt0 = -Phi f(z0) on the closed-form problem."""
+    f = Flow(di_model(), tol=1e-14, stm=True)
+    fp = Flow(di_model(), tol=1e-14)
+    z0 = np.array([0.1, 0.2, 0.0, 0.9, 1.3, -1.0])
+    r = f(0.0, z0, 3.0, [1.0])
+    assert r.structure == "101"
+    J = fd_jacobian(lambda z: fp(0.0, z, 3.0, [1.0]).zf, z0, rel_step=1e-7)
+    assert np.allclose(r.stm, J, rtol=1e-6, atol=1e-7)
+    h = 1e-7
+    dt0 = (fp(h, z0, 3.0, [1.0]).zf - fp(-h, z0, 3.0, [1.0]).zf) / (2 * h)
+    assert np.allclose(r.dzf_dt0, dt0, rtol=1e-6, atol=1e-7)
+
+
+def test_sample_includes_both_sides_of_switches():
+    f = Flow(di_model(), tol=1e-14)
+    z0 = [0.0, 0.0, 0.0, 0.894427190999916, 1.341640786499874, -1.0]
+    r = f(0.0, z0, 3.0, [1.0])
+    t, z, u = f.sample(0.0, z0, 3.0, [1.0], n=101)
+    assert t[0] == 0.0 and t[-1] == 3.0 and np.all(np.diff(t) >= 0)
+    assert z.shape == (t.size, 6)
+    for ts in r.switch_times:
+        assert np.count_nonzero(t == ts) == 2
+    assert np.allclose(z[-1], r.zf, rtol=1e-12, atol=1e-12)
+    assert set(np.unique(u)) == {0.0, 1.0}
+
+
+def test_chattering_guard():
+    """max_switches stops a flow whose switching function keeps crossing zero."""
+    f = Flow(di_model(), tol=1e-12, max_switches=1)
+    r = f(0.0, [0.0, 0.0, 0.0, 0.9, 1.3, -1.0], 3.0, [1.0])
+    assert not r.success and "switches" in r.message

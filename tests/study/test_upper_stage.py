@@ -1,0 +1,34 @@
+"""The upper-stage sweep of issue 8 on a local process pool (the Dask twin is in test_dask.py).
+
+Reference tier: about 2 minutes of CPU (each worker process compiles the heyoka and numba
+kernels once, ~25 s); run with ``pytest -m reference tests/study/test_upper_stage.py``.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+from pathlib import Path
+
+import pytest
+
+from lawden.study import SerialExecutor, load_study, run_study
+from lawden.study.runners import ascent_solver_available
+
+from .upper_stage_check import check_upper_stage_rows
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "study"
+
+
+@pytest.mark.reference
+@pytest.mark.skipif(not ascent_solver_available(), reason="lawden.ascent.solve.solve does not exist yet")
+def test_upper_stage_sweep_process_pool_equals_serial(tmp_path):
+    s = load_study(EXAMPLES / "sso_thrust_isp.toml")
+    ref = run_study(s, tmp_path / "serial.csv", SerialExecutor())
+    with cf.ProcessPoolExecutor(max_workers=2) as ex:
+        res = run_study(s, tmp_path / "pool.csv", ex)
+    check_upper_stage_rows(ref, res)
+    # the warm path really was taken: every case after the first of its chain was a resolve
+    assert sum(r["continued"] == 1 for r in res.rows) >= 16
+    cold = [r["wall_s"] for r in ref.rows if r["step"] == 0]
+    warm = [r["wall_s"] for r in ref.rows if r["continued"] == 1]
+    print(f"serial: cold solves {cold} s; warm resolves mean {sum(warm) / len(warm):.3f} s")
