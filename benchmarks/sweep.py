@@ -40,7 +40,7 @@ def ascent_doc(n_thrust: int, n_isp: int) -> dict:
                  "ignition_gamma": {"value": 2.0, "unit": "deg"}, "target_altitude": 800e3,
                  "final_time": 4000.0},
         "parameter": [
-            {"name": "thrust", "unit": "kN", "low": 160.0, "high": 200.0, "n": n_thrust},
+            {"name": "thrust", "unit": "kN", "low": 180.0, "high": 220.0, "n": n_thrust},
             {"name": "isp", "unit": "s", "low": 430.0, "high": 470.0, "n": n_isp},
         ],
     }

@@ -69,3 +69,12 @@ def test_solve_sso_example_with_plot(tmp_path):
     assert d["success"] and d["min_altitude_km"] >= 120.0 - 1e-3
     assert d["final_mass_kg"] == pytest.approx(21295.6, abs=0.3)
     assert png.stat().st_size > 10_000
+    assert (tmp_path / "sso_continuation.png").stat().st_size > 10_000  # final-time path (Fig. 11)
+
+
+def test_bad_case_file_is_a_one_line_error(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text((EX / "geo.toml").read_text().replace("thrust_N", "thrust_n"))
+    r = subprocess.run([sys.executable, "-m", "lawden", "ascent", "solve", str(bad)], capture_output=True, text=True)
+    assert r.returncode == 2
+    assert "vehicle.thrust_n" in r.stderr and len(r.stderr.strip().splitlines()) == 1

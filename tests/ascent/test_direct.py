@@ -153,3 +153,38 @@ def test_result_serializes() -> None:
     assert d["final_mass"] == pytest.approx(res.final_mass)
     assert d["arcs"][0]["kind"] == "burn"
     assert "final mass" in res.summary()
+
+
+# -- costates from IPOPT's multipliers: an independent check of the indirect costates ----------
+def _thesis_polar(c: dict[str, float]) -> tuple[float, float, float, float]:
+    """(P_r kg/km, P_v kg/(km/s), P_gamma kg/deg, P_m), the units of Tables 10 and 12."""
+    return c["p_r"] * 1e3, c["p_v"] * 1e3, math.radians(c["p_gamma"]), c["p_m"]
+
+
+def test_multipliers_give_table8_row1_costate_and_hamiltonian(sso: DirectResult) -> None:
+    c = sso.costate0
+    v0, g0 = 5500.0, math.radians(2.0)
+    # polar -> flat-earth velocity costates (Cerf 2012 eq. 112), Table 8 in kg/km, kg/(km/s)
+    p_vd = (c["p_v"] * math.cos(g0) - c["p_gamma"] * math.sin(g0) / v0) * 1e3
+    p_vh = (c["p_v"] * math.sin(g0) + c["p_gamma"] * math.cos(g0) / v0) * 1e3
+    for got, ref in zip((c["p_r"] * 1e3, p_vd, p_vh, c["p_m"]), (6.500, 6098.6, 1912.1, 0.475), strict=True):
+        assert got == pytest.approx(ref, rel=0.01)
+    assert abs(c["p_phi"]) < 1e-9  # free final polar angle, circular target
+    assert sso.hamiltonian_kgps == pytest.approx(0.8337, rel=0.01)  # H = d m_f / d t_f
+
+
+def test_multipliers_give_table12_x1_costate() -> None:
+    p = UpperStageProblem.cerf2012_geo(final_time=GEO_TF)
+    res = solve_direct(p, n_intervals=100, structure=TWO_BURNS)
+    for got, ref in zip(_thesis_polar(res.costate0), (0.9818, 1874.2, -25.9051, 0.64541), strict=True):
+        assert got == pytest.approx(ref, rel=0.01)
+    assert abs(res.hamiltonian_kgps) < 1e-3  # t_f of Table 12 is the free-final-time optimum
+
+
+def test_structure_constrained_costate_table10_x1_and_zero_hamiltonian() -> None:
+    p = UpperStageProblem.cerf2012_sso(final_time=4121.4)
+    res = solve_direct(p, n_intervals=120, structure=("burn", "coast", "burn"))
+    for got, ref in zip(_thesis_polar(res.costate0), (5.9049, 4998.7, -10.921, 0.55287), strict=True):
+        assert got == pytest.approx(ref, rel=0.01)
+    # the constrained problem is at its free-final-time optimum: H = 0, not the printed 1.155
+    assert abs(res.hamiltonian_kgps) < 0.01

@@ -113,3 +113,102 @@ def test_sso_final_time_continuation_best_acceptable_table8_row1():
 def test_invalid_route():
     with pytest.raises(InvalidInputError, match="route"):
         solve(UpperStageProblem.cerf2012_geo(), route="warp")
+
+
+def test_auto_falls_back_to_the_flat_earth_route(monkeypatch):
+    import lawden.ascent.solve as mod
+    from lawden.ascent.shooting import Scaled, ShootingSolution, Structure
+
+    p = UpperStageProblem.cerf2012_sso(final_time=3183.2)
+
+    def failing(problem, final_time, res, tol):
+        s = Scaled.of(problem)
+        res.history.append({"stage": "impulsive (forced failure)", "success": False, "message": "test"})
+        return ShootingSolution(False, "forced", np.zeros(5), Structure(1.0, np.zeros(2), 1.0), False,
+                                np.zeros(7), 1.0, 0, 0, 0, np.full(10, np.nan), s), None
+
+    monkeypatch.setattr(mod, "_impulsive_solution", failing)
+    res = mod.solve(p)
+    assert res.success and res.route == "flat-earth" and res.kind == "extremal"
+    # the same Table 8 row 1 extremal as the impulsive route
+    assert res.final_mass_kg == pytest.approx(21294.18, abs=0.2)
+    assert res.hamiltonian == pytest.approx(0.8337, abs=1e-3)
+
+
+def test_table11_losses_of_the_valid_columns():
+    # Table 11, x10 column (a valid extremal): boost 1 impulse 2451.4, gravity 8.0, incidence 0.2 m/s;
+    # boost 2 impulse 167.1, gravity 0.0, incidence 0.0 m/s (1 m/s)
+    res = solve(UpperStageProblem.cerf2012_sso().with_thrust(1800e3))
+    b1, b2 = res.losses
+    assert b1["impulse_mps"] == pytest.approx(2451.4, abs=1.0)
+    assert b1["gravity_loss_mps"] == pytest.approx(8.0, abs=1.0)
+    assert b1["incidence_loss_mps"] == pytest.approx(0.2, abs=1.0)
+    assert b2["impulse_mps"] == pytest.approx(167.1, abs=1.0)
+    assert b2["gravity_loss_mps"] == pytest.approx(0.0, abs=1.0)
+    assert abs(b1["closure_mps"]) < 0.05 and abs(b2["closure_mps"]) < 0.05
+    # x1 column (structure-constrained): 2169.2 / -252.0 / 2.1 and 448.3 / 0.6 / 0.0 m/s
+    res = solve(UpperStageProblem.cerf2012_sso(limits=STRUCT))
+    b1, b2 = res.losses
+    assert (b1["impulse_mps"], b1["gravity_loss_mps"], b1["incidence_loss_mps"]) == pytest.approx(
+        (2169.2, -252.0, 2.1), abs=1.0)
+    assert (b2["impulse_mps"], b2["gravity_loss_mps"], b2["incidence_loss_mps"]) == pytest.approx(
+        (448.3, 0.6, 0.0), abs=1.0)
+
+
+@pytest.mark.slow
+def test_both_routes_agree_on_the_sso_with_limits():
+    lim = Limits(max_burns=2, first_burn_at_ignition=True, min_altitude=120e3)
+    a = solve(UpperStageProblem.cerf2012_sso(limits=lim), route="impulsive")
+    b = solve(UpperStageProblem.cerf2012_sso(limits=lim), route="flat-earth")
+    assert a.success and b.success and b.route == "flat-earth"
+    assert b.final_mass_kg == pytest.approx(a.final_mass_kg, abs=0.05)
+    assert b.final_time_s == pytest.approx(a.final_time_s, abs=0.1)
+
+
+def test_max_polar_angle_limit_stops_the_final_time_continuation():
+    lim = Limits(max_burns=2, first_burn_at_ignition=True, max_polar_angle=200.0 * DEG)
+    res = solve(UpperStageProblem.cerf2012_sso(limits=lim))
+    assert res.success and "final-time" in res.continuations
+    assert res.final_polar_angle_deg == pytest.approx(200.0, abs=1e-3)
+    # the final mass grows with t_f along the path (H > 0), so it lies below the 203.2 deg point
+    assert 20900.0 < res.final_mass_kg < 21294.18
+    assert res.hamiltonian > 0
+
+
+def test_warm_start_from_a_neighbouring_problem():
+    cold = solve(UpperStageProblem.cerf2012_geo())
+    p = UpperStageProblem.cerf2012_geo().with_thrust(60e3)
+    warm = solve(p, warm_start=cold.solution)
+    ref = solve(p)
+    assert warm.success and warm.route == "warm-start" and ref.route == "impulsive"
+    assert warm.final_mass_kg == pytest.approx(ref.final_mass_kg, abs=1e-6)
+    assert warm.final_time_s == pytest.approx(ref.final_time_s, abs=1e-5)
+
+
+@pytest.mark.slow
+def test_thesis_final_time_path_from_the_flat_earth_route_table8_row1():
+    # Sec. 6.2.6 / Table 9: the flat-earth route ends at t_f^flat = 1483.2 s (18915.4 kg); the
+    # final-time continuation in 100 s steps, stopped at the last step above 120 km, lands on
+    # 1483.2 + 17 x 100 = 3183.2 s: Table 8 row 1 (21294.1 kg, H 0.834, 120 km).
+    from lawden.ascent.final_time import final_time_continuation
+    from lawden.ascent.route_flat import flat_earth_route
+    from lawden.ascent.shooting import solve_structure
+    from lawden.ascent.verify import verify_solution
+
+    p = UpperStageProblem.cerf2012_sso(limits=Limits(max_burns=2, first_burn_at_ignition=True,
+                                                     min_altitude=120e3))
+    flat = flat_earth_route(p)
+    assert flat.success and flat.final_time == pytest.approx(1483.2, abs=1.0)
+    start = solve_structure(p, np.asarray(flat.costate0), tuple(a["end_s"] - a["start_s"] for a in flat.arcs),
+                            final_time=float(flat.final_time))
+    assert start.zf[4] * start.scaled.M == pytest.approx(18915.4, abs=1.0)
+    out = final_time_continuation(p, start, refine_boundary=False, seek_optimum=False)
+    best = out.best_acceptable
+    assert best.structure.tf * best.scaled.tau == pytest.approx(3183.2, abs=0.5)
+    assert best.zf[4] * best.scaled.M == pytest.approx(21294.18, abs=0.2)
+    row = [h for h in out.history if abs(h["final_time_s"] - 3183.2) < 0.5][0]
+    assert row["hamiltonian_kgps"] == pytest.approx(0.8337, abs=1e-3)
+    assert row["min_altitude_km"] == pytest.approx(120.0, abs=0.5)
+    # H decreases along the path but stays positive (Fig. 11: positive minimum near 3300 s)
+    assert all(h["hamiltonian_kgps"] > 0.8 for h in out.history if h.get("success"))
+    assert verify_solution(best, p).kind == "extremal"

@@ -56,7 +56,7 @@ def test_table10_x1_is_a_structure_constrained_optimum(x1):
     p = UpperStageProblem.cerf2012_sso(limits=STRUCT)
     rep = verify_solution(x1, p)
     assert rep.ok and rep.kind == "structure-constrained"
-    assert "S < 0 at ignition" in rep.message
+    assert "S < 0 at ignition" in rep.message and rep.checks["structure_constraint_explained"][2]
     assert x1.zf[4] * x1.scaled.M == pytest.approx(22103.7, abs=0.2)
 
 
@@ -80,3 +80,30 @@ def test_wrong_switching_time_fails_stationarity(sso, x10):
     bad = type(x10)(**{**x10.__dict__, "structure": moved})
     rep = verify_solution(bad, sso, claim="structure-constrained")
     assert not rep.ok
+
+
+def test_table10_x3_is_slightly_not_an_extremal(sso):
+    # Table 10 x3 (540 kN, free final time: 22098.85 kg at 3365.8 s) is reproduced, but S has
+    # the wrong sign on an arc by ~0.02 kg/s: not an extremal of the unconstrained problem.
+    bi = bi_impulse_for(sso)
+    T = 3 * sso.vehicle.thrust
+    sol = solve_structure(sso, bi.costate0, initial_guess(sso, bi, T, None), thrust=T)
+    assert sol.zf[4] * sol.scaled.M == pytest.approx(22098.85, abs=0.2)
+    assert sol.structure.tf * sol.scaled.tau == pytest.approx(3365.8, abs=0.5)
+    rep = verify_solution(sol, sso)
+    assert not rep.ok
+    worst = rep.checks["switching_signs_kgps"][0]
+    assert 1e-3 < worst < 0.1
+    assert verify_solution(sol, UpperStageProblem.cerf2012_sso(limits=STRUCT)).kind == "structure-constrained"
+
+
+def test_structure_not_imposed_by_the_limits_is_rejected(x1):
+    # burn at ignition only (no burn limit): the x1 solution has S > 0 on its coast, which
+    # only a two-burn limit explains, so it is not accepted
+    p = UpperStageProblem.cerf2012_sso(limits=Limits(first_burn_at_ignition=True))
+    rep = verify_solution(x1, p)
+    assert rep.kind == "structure-constrained" and not rep.ok
+    assert not rep.checks["structure_constraint_explained"][2]
+    # a limit of three burns does not impose two either
+    p3 = UpperStageProblem.cerf2012_sso(limits=Limits(first_burn_at_ignition=True, max_burns=3))
+    assert not verify_solution(x1, p3).ok

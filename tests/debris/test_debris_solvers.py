@@ -134,3 +134,37 @@ def test_operations_cost_and_duration(table4):
     assert r1.total_duration_days == pytest.approx(375.0, abs=1e-3)
     assert r1.legs[0]["depart_day"] == pytest.approx(2.0)
     assert r1.legs[1]["depart_day"] == pytest.approx(r1.legs[0]["arrive_day"] + 2.0)
+
+
+def test_rule_of_thumb_investigation(cerf_campaign):
+    """§5.4 "rule of thumb" 517 m/s (docs/design/debris.md): the RAAN-ordered path with 3-month
+    slots costs ~572 m/s; the best 3-month initialization path is the optimal order
+    5 -> 8 -> 2 -> 6 -> 10 at 524.6 m/s with 91.25-day slots and ~517 m/s with 93.3-day slots."""
+    from lawden.debris.preopt import slot_costs
+
+    m = LegModel(cerf_campaign)
+    ids = list(cerf_campaign.ids)
+    p_raan = [ids.index(x) for x in INIT_PATH]
+    C = slot_costs(m, 91.25 * DAY)
+    assert sum(C[k, p_raan[k], p_raan[k + 1]] for k in range(4)) == pytest.approx(572.0, rel=0.01)
+    total, path, _ = fixed_duration_path(m, 91.25 * DAY)
+    assert [ids[k] for k in path] == OPT_PATH
+    assert total == pytest.approx(524.6, abs=0.5)
+    total93, path93, _ = fixed_duration_path(m, 93.3 * DAY)
+    assert [ids[k] for k in path93] == OPT_PATH
+    assert total93 == pytest.approx(517.0, abs=1.5)
+
+
+def test_fictitious_start_node(table4):
+    """§2.3: a start node on the injection orbit is the path head and its transfer is counted."""
+    from lawden.debris import Debris
+
+    inj = Debris(id="injection", a=7000e3, ecc=0.0, inc=np.radians(98.4), raan=np.radians(176.0))
+    c = campaign(table4, n_select=4, duration_days=365.0, start=inj)
+    r = plan(c, method="exact")
+    assert r.success and r.certified_optimal
+    assert r.path[0] == "start" and len(r.path) == 5 and len(r.legs) == 4
+    assert r.legs[0]["depart_day"] == pytest.approx(0.0)
+    b = plan(c, method="beam")
+    assert b.path[0] == "start"
+    assert b.total_dv_mps >= r.lower_bound_mps - 1e-9

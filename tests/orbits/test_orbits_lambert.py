@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
@@ -129,6 +132,7 @@ def test_infeasible_revolutions_named():
         ({"revs": -1}, "revs"),
         ({"revs": 1.5}, "revs"),
         ({"branch": "middle"}, "branch"),
+        ({"method": "gooding"}, "method"),
     ],
 )
 def test_bad_input_names_the_parameter(kwargs, name):
@@ -137,3 +141,19 @@ def test_bad_input_names_the_parameter(kwargs, name):
     with pytest.raises(InvalidInputError) as exc:
         lambert(**args)
     assert exc.value.name == name
+
+
+def test_lambert_does_not_import_numba():
+    """The default back-end is pure Python: importing lawden.orbits and solving (0 and 2
+    revolutions, lambert_all) loads neither lamberthub nor numba (fresh interpreter)."""
+    code = (
+        "import sys\n"
+        "import lawden.orbits as o\n"
+        "o.lambert([7.0e6, 0, 0], [0, 8.0e6, 1.0e5], 40000.0, 3.986e14, revs=2, branch='high')\n"
+        "o.lambert_all([7.0e6, 0, 0], [0, 8.0e6, 1.0e5], 40000.0, 3.986e14, 3)\n"
+        "bad = [m for m in ('numba', 'lamberthub', 'llvmlite') if m in sys.modules]\n"
+        "print(bad)\n"
+        "raise SystemExit(1 if bad else 0)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stdout + out.stderr

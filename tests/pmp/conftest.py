@@ -4,7 +4,10 @@
   (state ``x, v, c`` with ``c`` the fuel, ``|u| <= a``): the control is
   ``u * a * sign(lam_v)`` with throttle ``u`` in [0, 1], so that
   ``H = lam_x v + u (a |lam_v| + lam_c)`` (maximum form; cost ``c(tf)``
-  minimized, normalization ``lam_c = -1``).
+  minimized, normalization ``lam_c = -1``).  ``dH/du = a |lam_v| + lam_c`` is not
+  analytic at ``lam_v = 0``, which coasts cross; the events use the same-sign
+  ``a^2 lam_v^2 - lam_c^2`` (valid for ``lam_c < 0``).
+* ``di_model_kink``: the same with the raw ``dH/du`` (to show the missed-root guard).
 * ``sso``: the upper-stage round-Earth SSO case at tf = 3183.2 s (Cerf 2012,
   Table 8 row 1), scaled by PolarScaling(r0, mu, m0).
 """
@@ -27,14 +30,23 @@ from lawden.pmp import Flow, Model, ModelBuilder
 REFERENCE = Path(__file__).resolve().parents[1] / "reference" / "sso_tf3183.json"
 
 
-@functools.cache
-def di_model() -> Model:
+def _di(smooth_switching: bool) -> Model:
     b = ModelBuilder("double_integrator_l1", state=("x", "v", "c"), params=("a",))
     x, v, c = b.x
     lx, lv, lc = b.lam
     (a,) = b.p
     H = lx * v + b.u * (a * hy.sqrt(lv**2) + lc)
-    return b.build(H)
+    return b.build(H, switching=a**2 * lv**2 - lc**2 if smooth_switching else None)
+
+
+@functools.cache
+def di_model() -> Model:
+    return _di(True)
+
+
+@functools.cache
+def di_model_kink() -> Model:
+    return _di(False)
 
 
 @dataclass(frozen=True)

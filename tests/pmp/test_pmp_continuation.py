@@ -128,3 +128,25 @@ def test_continuation_callback_stops(flow):
     res = continuation(solve, [0.5, 1.2], V0, V1, step=0.1, callback=lambda row: row["param"] < 0.1)
     assert res.status == Status.USER_STOP and not res.success
     assert res.param < 0.1
+
+
+def test_secant_predictor_and_structure_column_from_shooting_function(flow):
+    """ShootingFunction results carry the arc structure into the history without a record hook."""
+    from lawden.pmp import Residual, ShootingFunction
+
+    def solve(V, y):
+        pieces = [Residual.z("x(T) = d", 0, D), Residual.z("v(T) = V", 1, V)]
+        # rest to (d, V) with V >= 0 small: accelerate-coast-brake family
+        sf = ShootingFunction(flow, 0.0, [0, 0, 0, 0, 0, -1.0], [3, 4], T, [1.0], pieces)
+        return sf.solve(y, xtol=1e-14)
+
+    res = continuation(solve, [0.9, 1.34], 0.0, 0.2, step=0.05, predictor="secant")
+    assert res.success, res.message
+    assert all(row["structure"] == "101" for row in res.history)
+    # closed form at V: accelerate tau1, brake tau3 = tau1 - V, distance condition
+    V = 0.2
+    # T tau1 - tau1^2/2 - tau3^2/2 = d with tau3 = tau1 - V
+    a, b, c = -1.0, T + V, -(V**2) / 2 - D
+    tau1 = (-b + math.sqrt(b * b - 4 * a * c)) / (2 * a)
+    r = flow(0.0, [0, 0, 0, res.x[0], res.x[1], -1.0], T, [1.0])
+    assert np.allclose(r.switch_times, [tau1, T - (tau1 - V)], rtol=0, atol=1e-9)

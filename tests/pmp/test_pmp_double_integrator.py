@@ -16,6 +16,8 @@ distance is ``a tau^2 + a tau (T - 2 tau) = d``, i.e. ``tau^2 - T tau + d/a = 0`
     fuel c(T) = 2 a tau,   lam_x = 2 / (a (T - 2 tau)),   lam_v0 = 1/a + lam_x tau.
 
 (``T^2 > 4 d / a``; at ``T^2 = 4 d / a`` the coast vanishes: minimum-time bang-bang.)
+The flow's events use the same-sign smooth switching function ``a^2 lam_v^2 - lam_c^2``
+(``|lam_v|`` is not analytic where the coast crosses ``lam_v = 0``; see conftest.py).
 With ``T = 3, d = 1, a = 1``: ``tau = (3 - sqrt 5)/2 = 0.3819660112501051``.
 """
 
@@ -44,7 +46,8 @@ def _shooting(flow: Flow):
 
 def test_closed_form_bang_off_bang_from_rough_guess():
     flow = Flow(di_model(), tol=1e-14, stm=True)
-    res = solve_shooting(_shooting(flow), [1.0, 1.5], jac=True, xtol=1e-14)
+    # rough guess: 5.6x and 3.7x the true costates (lam_x, lam_v0) = (0.894, 1.342)
+    res = solve_shooting(_shooting(flow), [5.0, 5.0], jac=True, xtol=1e-14)
     assert res.success, res.message
     r = flow(0.0, [0.0, 0.0, 0.0, res.x[0], res.x[1], -1.0], T, [A])
     assert r.structure == "101"

@@ -7,7 +7,7 @@ import math
 import heyoka as hy
 import numpy as np
 import pytest
-from conftest import di_model
+from conftest import di_model, di_model_kink
 
 from lawden.errors import InvalidInputError
 from lawden.pmp import Flow, ModelBuilder, fd_jacobian
@@ -39,8 +39,9 @@ def test_builder_differentiates_H():
     assert np.allclose(f1, [-0.2, -2.0, 1.0, 0.0, -0.7, 0.0], rtol=1e-15)
     f0 = m.rhs_fn(z, [2.0], 0.0)
     assert np.allclose(f0, [-0.2, 0.0, 0.0, 0.0, -0.7, 0.0])
-    S = m.switching_fn(z, [2.0])[0]
+    S = di_model_kink().switching_fn(z, [2.0])[0]  # raw dH/du
     assert S == pytest.approx(2.0 * 1.4 - 1.0)
+    assert m.switching_fn(z, [2.0])[0] == pytest.approx(4.0 * 1.4**2 - 1.0)  # same-sign override
     # u=None: the maximizing throttle (S > 0 -> u = 1)
     assert np.allclose(m.rhs_fn(z, [2.0]), f1)
     assert m.hamiltonian_fn(z, [2.0])[0] == pytest.approx(0.7 * -0.2 + S)
@@ -89,6 +90,12 @@ def test_one_dimensional_model():
     m = b.build(lx * b.u - 0.5 * b.u)  # S = lam_x - 1/2, lam_x constant
     r = Flow(m)(0.0, [0.0, 1.0], 2.0, [])
     assert r.structure == "1" and r.zf[0] == pytest.approx(2.0)
+    # no runtime parameters: the STM is 2x2 and dzf/dp is (2, 0)
+    rs = Flow(m, stm=True)(0.0, [0.0, 1.0], 2.0, [])
+    assert np.allclose(rs.stm, np.eye(2)) and rs.dzf_dp.shape == (2, 0)
+    # x' = u with u = 1 while lam_x > 1/2: imposed switch at t = 0.5 gives x(2) = 0.5
+    ri = Flow(m, stm=True).with_structure(0.0, [0.0, 1.0], [0.5], 2.0, [], 1.0)
+    assert ri.zf[0] == pytest.approx(0.5) and ri.dzf_dts[:, 0] == pytest.approx([1.0, 0.0])
 
 
 def test_smooth_law_flow_and_stm():
@@ -150,3 +157,77 @@ def test_chattering_guard():
     f = Flow(di_model(), tol=1e-12, max_switches=1)
     r = f(0.0, [0.0, 0.0, 0.0, 0.9, 1.3, -1.0], 3.0, [1.0])
     assert not r.success and "switches" in r.message
+
+
+def test_missed_root_is_reported_and_smooth_switching_finds_it():
+    """lam_v = 2 - 2 t: |lam_v| = 1 at t = 0.5 and t = 1.5 (after lam_v crosses 0 on the coast).
+    With the raw |lam_v| event heyoka's Taylor polynomial of S across lam_v = 0 is the analytic
+    continuation (lam_v - 1) and the second root is missed: the flow must say so. The
+    same-sign smooth switching function finds both."""
+    z0 = [0.0, 0.0, 0.0, 2.0, 2.0, -1.0]
+    r_kink = Flow(di_model_kink(), tol=1e-14)(0.0, z0, 3.0, [1.0])
+    assert r_kink.structure == "10"  # heyoka 7.13: the root after the kink is not seen
+    assert not r_kink.success and "missed" in r_kink.message
+    r = Flow(di_model(), tol=1e-14)(0.0, z0, 3.0, [1.0])
+    assert r.success and r.structure == "101"
+    assert np.allclose(r.switch_times, [0.5, 1.5], rtol=0, atol=1e-12)
+
+
+def test_verify_flow_smooth_model_and_input_checks():
+    from lawden.pmp import Arc, verify_flow
+
+    m = _smooth_model()
+    fp = Flow(m, tol=1e-13)
+    z0 = np.array([0.0, 0.0, 0.0, 1.0, 1.5, -1.0])
+    p = np.array([1.0, 0.1])
+    r = fp(0.0, z0, 3.0, p)
+    rep = verify_flow(m, 0.0, z0, 3.0, p, r.arcs, r.zf)
+    assert rep.ok and "switching_signs" not in rep.checks, rep.summary()
+    bad = r.zf.copy()
+    bad[1] += 1e-6
+    assert not verify_flow(m, 0.0, z0, 3.0, p, r.arcs, bad).ok
+    with pytest.raises(InvalidInputError, match="arcs"):
+        verify_flow(m, 0.0, z0, 3.0, p, [Arc(0.0, 2.0, float("nan"))], r.zf)
+    with pytest.raises(InvalidInputError, match="kind"):
+        verify_flow(m, 0.0, z0, 3.0, p, r.arcs, r.zf, kind="optimal")
+
+
+def _clamped_model():
+    """Bounded L2 (energy) double integrator, x'' = u, u in [0, 1], cost c(T) = int u^2/2:
+    H = lam_x v + u lam_v + lam_c u^2 / 2, unconstrained maximizer u = -lam_v / lam_c,
+    throttle clip(-lam_v / lam_c, 0, 1)."""
+    b = ModelBuilder("di_l2_bounded", state=("x", "v", "c"))
+    x, v, c = b.x
+    lx, lv, lc = b.lam
+    H = lx * v + b.u * lv + lc * b.u**2 / 2.0
+    return b.build(H, throttle_law=-lv / lc, clamp=True)
+
+
+def test_clamped_law_regimes_closed_form_and_stm():
+    """lam_v = 1.5 - t (lam_x = 1, lam_c = -1): full thrust until t = 0.5, u = 1.5 - t until
+    t = 1.5, coast to T = 3.  Closed form: v(T) = 1, x(T) = 1.375 + 0.75 + 1/3 = 59/24,
+    c(T) = 1/4 + 1/6 = 5/12."""
+    from lawden.pmp import verify_flow
+
+    m = _clamped_model()
+    assert m.clamped and not m.bang_bang
+    z0 = np.array([0.0, 0.0, 0.0, 1.0, 1.5, -1.0])
+    f = Flow(m, tol=1e-14, stm=True)
+    r = f(0.0, z0, 3.0, [])
+    assert r.success, r.message
+    assert r.structure == "1s0"
+    assert np.allclose(r.switch_times, [0.5, 1.5], rtol=0, atol=1e-13)
+    assert np.allclose(r.zf[:3], [59 / 24, 1.0, 5 / 12], rtol=1e-13)
+    fp = Flow(m, tol=1e-14)
+    J = fd_jacobian(lambda z: fp(0.0, z, 3.0, []).zf, z0, rel_step=1e-7)
+    assert np.allclose(r.stm, J, rtol=1e-6, atol=1e-7)
+    assert np.allclose(m.throttle_fn(np.column_stack([z0, z0 * [1, 1, 1, 1, 0.5, 1]]), []), [[1.0, 0.75]])
+    rep = verify_flow(m, 0.0, z0, 3.0, [], r.arcs, r.zf)
+    assert rep.ok and "regimes" in rep.checks, rep.summary()
+    # arcs claimed with the wrong regime order are rejected
+    from lawden.pmp import Arc
+
+    wrong = [Arc(0.0, 0.5, 1.0), Arc(0.5, 1.5, 0.0), Arc(1.5, 3.0, float("nan"))]
+    assert not verify_flow(m, 0.0, z0, 3.0, [], wrong, r.zf).ok
+    t, z, u = fp.sample(0.0, z0, 3.0, [], n=61)
+    assert np.allclose(z[-1], r.zf, rtol=1e-13, atol=1e-14)

@@ -43,3 +43,15 @@ def test_runners_follow_the_protocol_and_pickle():
     for r in (ImpulsiveTransferRunner(), UpperStageRunner(route="impulsive")):
         assert isinstance(r, CaseRunner)
         assert pickle.loads(pickle.dumps(r)) == r
+
+
+def test_chain_state_recognizes_equal_steps():
+    from lawden.study.runners import ChainState
+
+    a = {"thrust": 180e3, "isp": 450.0}
+    st = ChainState("s0", tuple(sorted(a.items()))).then("s1", {"thrust": 180e3, "isp": 452.0})
+    assert st.last == "s1" and st.prev == "s0"
+    assert st.secant_applies({"thrust": 180e3, "isp": 454.0})
+    assert not st.secant_applies({"thrust": 180e3, "isp": 455.0})  # another step
+    assert not st.secant_applies({"thrust": 190e3, "isp": 452.0})  # a turn of the snake path
+    assert not ChainState("s0", tuple(sorted(a.items()))).secant_applies({"thrust": 180e3, "isp": 452.0})

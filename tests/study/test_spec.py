@@ -90,6 +90,7 @@ def test_log_scale_grid(study_file):
         (lambda d: d["study"].update(sampling="sobol"), "study.sampling"),
         (lambda d: d["study"].update(figures=[]), "study.figures"),
         (lambda d: d["study"].update(figures="final_mass_kg"), "study.figures"),
+        (lambda d: d["study"].update(figures=["final_mass"]), "study.figures"),
         (lambda d: d["study"].update(chain=0), "study.chain"),
         (lambda d: d["study"].update(samples=5), "study.samples"),
         (lambda d: d["study"].update(sampling="lhs"), "parameter[0].n"),

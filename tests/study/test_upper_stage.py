@@ -32,3 +32,26 @@ def test_upper_stage_sweep_process_pool_equals_serial(tmp_path):
     cold = [r["wall_s"] for r in ref.rows if r["step"] == 0]
     warm = [r["wall_s"] for r in ref.rows if r["continued"] == 1]
     print(f"serial: cold solves {cold} s; warm resolves mean {sum(warm) / len(warm):.3f} s")
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not ascent_solver_available(), reason="lawden.ascent.solve.solve does not exist yet")
+def test_warm_resolve_gives_the_cold_solution():
+    """A case solved from its neighbour's shooting solution equals the same case solved from scratch."""
+    import math
+
+    from lawden.study.runners import UpperStageRunner
+
+    run = UpperStageRunner(route="impulsive")
+    base = {"m0": 40_000.0, "thrust": 180e3, "isp": 450.0, "ignition_altitude": 200e3, "ignition_speed": 5500.0,
+            "ignition_gamma": math.radians(2.0), "target_altitude": 800e3, "final_time": 4000.0}
+    first, warm = run(base, None)
+    assert first["success"] and first["continued"] == 0 and warm is not None
+    nxt = {**base, "thrust": 190e3, "isp": 460.0}
+    w, _ = run(nxt, warm)
+    c, _ = run(nxt, None)
+    assert w["success"] and c["success"]
+    assert w["continued"] == 1 and c["continued"] == 0
+    assert w["final_mass_kg"] == pytest.approx(c["final_mass_kg"], abs=1e-3)  # kg
+    assert w["nfev"] < c["nfev"]
+    assert w["final_mass_kg"] > first["final_mass_kg"]  # more thrust and more Isp: more final mass

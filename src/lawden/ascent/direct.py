@@ -54,6 +54,8 @@ THROTTLE_ON = 0.5
 #: Arcs of the phases mode shorter than this [s] are reported as absent (collapsed).
 ARC_MIN_DURATION = 1e-3
 
+_MU_STRATEGY = ["adaptive"]
+_LINEAR_CONTROL = [True]
 _IPOPT_SUCCESS = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
 _IPOPT_TO_STATUS = {
     "Solve_Succeeded": Status.CONVERGED,
@@ -103,6 +105,14 @@ class DirectResult(Result):
         Final mass of that re-propagation [kg].
     min_altitude_km, final_polar_angle_deg : float
         Of the collocated trajectory.
+    costate0 : dict
+        Sensitivity of the optimal final mass to the ignition state, from IPOPT's multipliers
+        of the initial conditions: ``{"p_r": kg/m, "p_phi": kg/rad, "p_v": kg/(m/s),
+        "p_gamma": kg/rad, "p_m": kg/kg}``, i.e. the PMP costate at t0 normalized by
+        p_m(t_f) = 1 (an independent estimate to compare with the indirect solution).
+    hamiltonian_kgps : float
+        d m_f / d t_f from the multiplier of the duration constraint [kg/s] (phases mode
+        only; equals the constant Hamiltonian of the extremal).
     """
 
     final_mass: float = float("nan")
@@ -133,6 +143,8 @@ class DirectResult(Result):
     min_altitude_constraint_km: float | None = None
     final_polar_angle_deg: float = float("nan")
     wall_time_s: float = float("nan")
+    costate0: dict[str, float] = field(default_factory=dict)
+    hamiltonian_kgps: float = float("nan")
 
     def summary_rows(self) -> list[tuple[str, str]]:
         rows = super().summary_rows()
@@ -149,6 +161,11 @@ class DirectResult(Result):
                 f"re-propagated {self.terminal_residual_r_m:.2e} m, {self.terminal_residual_v_mps:.2e} m/s, "
                 f"{math.degrees(self.terminal_residual_gamma_rad):.2e} deg",
             ),
+            (
+                "costate0 (multipliers)",
+                "  ".join(f"{k}={v:.6g}" for k, v in self.costate0.items()) or "n/a",
+            ),
+            ("H = dm_f/dt_f", f"{self.hamiltonian_kgps:.5g} kg/s"),
             ("min altitude", f"{self.min_altitude_km:.2f} km"),
             ("final polar angle", f"{self.final_polar_angle_deg:.2f} deg"),
             ("wall time", f"{self.wall_time_s:.2f} s"),
@@ -379,9 +396,41 @@ def _linear_guess(problem: UpperStageProblem, tf: float, tau: np.ndarray) -> np.
     return x0[:, None] + (x1 - x0)[:, None] * tau[None, :]
 
 
+def _ballistic_guess(problem: UpperStageProblem, tf: float, t: np.ndarray) -> np.ndarray | None:
+    """States (SI) of the unpowered flight from ignition, blended linearly into the target.
+
+    Returns None when that flight hits the Earth within t_f (e.g. a sub-orbital ignition
+    state, as in the SSO case): then straight lines are the better first guess.
+    """
+    from scipy.integrate import solve_ivp
+
+    sc = problem.scaling
+    ig, tg = problem.ignition, problem.target
+    x0 = np.array([ig.r / sc.length, ig.phi, ig.v / sc.velocity, ig.gamma, 1.0])
+    r_min = problem.r_earth / sc.length
+
+    def hit(_t, y):
+        return y[0] - r_min
+
+    hit.terminal = True
+    tn = np.asarray(t, dtype=float) / sc.time
+    sol = solve_ivp(lambda _t, y: _dynamics_numpy(y, 0.0, 0.0, 0.0, 1.0, 1.0), (0.0, tf / sc.time), x0,
+                    t_eval=np.unique(np.r_[tn, tf / sc.time]), events=hit, rtol=1e-9, atol=1e-10)
+    if sol.status != 0:
+        return None
+    xb = np.vstack([np.interp(tn, sol.t, y) for y in sol.y])
+    unit = np.array([sc.length, 1.0, sc.velocity, 1.0, sc.mass])[:, None]
+    xb = xb * unit
+    end = sol.y[:, -1] * unit[:, 0]
+    target = np.array([tg.r_f, end[1], tg.v_f, 0.0, 0.6 * problem.vehicle.m0])
+    w = (tn / (tf / sc.time))[None, :]
+    return xb + (target - end)[:, None] * w
+
+
 def _guess_states(problem: UpperStageProblem, tf: float, t: np.ndarray, guess: DirectResult | None) -> np.ndarray:
     if guess is None or guess.t.size < 2:
-        return _linear_guess(problem, tf, t / tf)
+        xb = _ballistic_guess(problem, tf, t)
+        return xb if xb is not None else _linear_guess(problem, tf, t / tf)
     return np.vstack([np.interp(t, guess.t, getattr(guess, k)) for k in ("r", "phi", "v", "gamma", "m")])
 
 
@@ -402,7 +451,8 @@ def _bounds(problem: UpperStageProblem, min_altitude: float | None) -> tuple[np.
     sc = problem.scaling
     r_lo = 0.05 if min_altitude is None else (problem.r_earth + min_altitude) / sc.length
     lbx = np.array([r_lo, -np.inf, 0.02, -0.5 * math.pi + 1e-3, 1e-3])
-    ubx = np.array([50.0, np.inf, 20.0, 0.5 * math.pi - 1e-3, 1.0])
+    # m <= 2 m0, not m0: a bound active at t0 would take part of the sensitivity d m_f / d m0
+    ubx = np.array([50.0, np.inf, 20.0, 0.5 * math.pi - 1e-3, 2.0])
     return lbx, ubx
 
 
@@ -422,7 +472,7 @@ def _ipopt(nlp: dict, tol: float, max_iter: int, print_level: int):
         "ipopt.constr_viol_tol": min(1e-10, tol),
         "ipopt.max_iter": max_iter,
         "ipopt.print_level": print_level,
-        "ipopt.mu_strategy": "adaptive",
+        "ipopt.mu_strategy": _MU_STRATEGY[0],
         "ipopt.sb": "yes",
         "print_time": False,
     }
@@ -472,6 +522,12 @@ def _solve_throttle(problem, tf, n_intervals, mesh, min_altitude, guess, tol, ma
     n_eq = 10 * N + 5 + 3
     lbg = np.r_[np.zeros(n_eq), -np.inf * np.ones(2 * N + 1)]
     ubg = np.zeros(n_eq + 2 * N + 1)
+    if _LINEAR_CONTROL[0]:
+        # midpoint control = mean of the nodes: removes the node/midpoint odd-even freedom
+        # that lets a bang-bang throttle chatter and exploit the quadrature
+        g = ca.vertcat(g, ca.vec(Uc - 0.5 * (U[:, :-1] + U[:, 1:])))
+        lbg = np.r_[lbg, np.zeros(3 * N)]
+        ubg = np.r_[ubg, np.zeros(3 * N)]
     w = ca.vertcat(ca.vec(X), ca.vec(Xc), ca.vec(U), ca.vec(Uc))
     lbs, ubs = _bounds(problem, min_altitude)
     lbw = np.r_[np.tile(lbs, N + 1), np.tile(lbs, N), np.tile([-1.0, -1.0, 0.0], 2 * N + 1)]
@@ -530,6 +586,7 @@ def _solve_throttle(problem, tf, n_intervals, mesh, min_altitude, guess, tol, ma
     breaks = list(t_nodes_n)
     xe = _repropagate(x0, breaks, control, T_n, ve_n)
     res = _assemble(problem, tf, xs, t_s, throttle, ang, arcs, Xs[:, -1], xe, stats, t_start, min_altitude)
+    res.costate0 = _costate_si(problem, np.asarray(sol["lam_g"]).ravel()[10 * N : 10 * N + 5])
     res.mode = "throttle"
     res.n_intervals = N
     res.structure = tuple(a["kind"] for a in arcs)
@@ -608,6 +665,7 @@ def _solve_phases(problem, tf, s, n_intervals, min_altitude, guess, tol, max_ite
         lbg += [np.zeros(10 * N)]
         ubg += [np.zeros(10 * N)]
         if p == 0:
+            i_x0 = sum(int(np.size(a)) for a in lbg)  # row of the initial conditions in g
             g.append(X[:, 0] - x0)
         else:
             g.append(X[:, 0] - Xs_sym[-1][:, -1])  # continuity of the state across the switch
@@ -734,6 +792,10 @@ def _solve_phases(problem, tf, s, n_intervals, min_altitude, guess, tol, max_ite
         t_start,
         min_altitude,
     )
+    lam = np.asarray(sol["lam_g"]).ravel()
+    res.costate0 = _costate_si(problem, lam[i_x0 : i_x0 + 5])
+    # g = sum(tau) - t_f: moving t_f by d moves the optimal objective -m_f by -lam d
+    res.hamiltonian_kgps = float(lam[-1] * sc.mass / sc.time)
     res.mode = "phases"
     res.n_intervals = int(sum(mesh))
     res.structure = s
@@ -741,6 +803,17 @@ def _solve_phases(problem, tf, s, n_intervals, min_altitude, guess, tol, max_ite
         {"stage": "phases", "mesh": mesh, "durations_s": (tauv * sc.time).tolist(), "final_mass_kg": res.final_mass}
     )
     return res
+
+
+def _costate_si(problem: UpperStageProblem, lam_x0: np.ndarray) -> dict[str, float]:
+    """p(t0) = d m_f / d x0 (SI) from the multipliers of ``X0 - x0 = 0`` (objective -m_f scaled).
+
+    CasADi's Lagrangian is f + lam^T g, so d f* / d x0 = -lam and d m_f / d x0 = lam.
+    """
+    sc = problem.scaling
+    to_si = np.array([sc.mass / sc.length, sc.mass, sc.mass / sc.velocity, sc.mass, 1.0])
+    names = ("p_r", "p_phi", "p_v", "p_gamma", "p_m")
+    return {k: float(v) for k, v in zip(names, lam_x0 * to_si, strict=True)}
 
 
 def _merge_arcs(arcs: list[dict[str, Any]]) -> list[dict[str, Any]]:

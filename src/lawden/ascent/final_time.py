@@ -26,8 +26,11 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from lawden.ascent.shooting import ShootingSolution, resolve
 from lawden.ascent.verify import min_altitude, polar_angle_deg
+from lawden.results import Result
 
 log = logging.getLogger(__name__)
 
@@ -60,25 +63,36 @@ def _hamiltonian_kgps(sol: ShootingSolution) -> float:
     return float(polar_flow().model.hamiltonian_fn(sol.zf, s.params, u_last)[0]) * s.M / s.tau
 
 
-def _signs_ok(sol: ShootingSolution) -> bool:
-    """Arcs follow the sign of S (an extremal), sampled along the solution."""
+def _signs_margin(sol: ShootingSolution) -> float:
+    """Extremality margin [kg/s]: >= 0 when the arcs follow the sign of S.
+
+    It is the signed ``S(t0)`` (positive when the first arc's throttle agrees with S), which
+    is continuous in t_f and crosses zero where the burn-first structure stops being an
+    extremal (the case on the SSO path); -1 for a sign violation elsewhere.
+    """
     import numpy as np
 
     from lawden.ascent.verify import switching_profile
 
     _, S, u = switching_profile(sol, n=300)
     tol = 1e-7 * max(1.0, float(np.max(np.abs(S))))
-    return not bool(np.any(np.where(u > 0.5, S < -tol, S > tol)))
+    wrong = np.where(u > 0.5, S < -tol, S > tol)
+    s0 = float(S[0]) * (1.0 if u[0] > 0.5 else -1.0)
+    if not wrong.any() or wrong[0] and not wrong[int(0.05 * S.size):].any():
+        return s0
+    return -1.0
 
 
 def _margin(problem, alt_m: float, phi_deg: float, sol: ShootingSolution | None = None) -> float:
-    """Smallest margin to the limits (>= 0: acceptable): altitude in km, polar angle in deg;
-    -1 if the problem imposes no structure and the arcs do not follow the sign of S."""
+    """Smallest margin to the limits (>= 0: acceptable): altitude in km, polar angle in deg and,
+    when the problem imposes no structure, the extremality margin of :func:`_signs_margin`."""
     lim = problem.limits
-    imposed = bool(lim.first_burn_at_ignition or lim.max_burns is not None)
-    if sol is not None and not imposed and not _signs_ok(sol):
-        return -1.0
+    imposed = bool(lim.first_burn_at_ignition or (lim.max_burns is not None and lim.max_burns <= 2))
     m = math.inf
+    if sol is not None and not imposed:
+        m = _signs_margin(sol)
+        if m < 0.0:
+            return m
     if lim.min_altitude is not None:
         m = min(m, (alt_m - lim.min_altitude) / 1e3)
     if lim.max_polar_angle is not None:
@@ -98,6 +112,7 @@ def final_time_continuation(
     step_min: float = 0.5,
     boundary_tol: float = 0.05,
     seek_optimum: bool = True,
+    refine_boundary: bool = True,
 ) -> FinalTimeOutcome:
     """Increase the final time from the fixed-t_f solution ``start``.
 
@@ -113,6 +128,9 @@ def final_time_continuation(
         Final-time step [s] (Cerf uses up to 100 s) and the smallest one.
     boundary_tol : float
         Tolerance on the limit boundary [s] (it also stops within 1 m of an altitude limit).
+    refine_boundary : bool
+        Locate the limit boundary inside the last step (default); False returns the last
+        step that meets the limits, as the thesis does (Table 8 row 1 is its step at 3183.2 s).
     seek_optimum : bool
         After a limit, continue (ignoring the limits) to the free-final-time stationary
         point of the path (``local_optimum``); False when the caller already has it.
@@ -125,7 +143,8 @@ def final_time_continuation(
     def record(sol: ShootingSolution, tf_s: float) -> tuple[float, float, float]:
         if not sol.success:
             hist.append({"parameter": "final time", "final_time_s": tf_s, "success": False,
-                         "residual_norm": float(sol.residual_norm), "nfev": int(sol.nfev)})
+                         "residual_norm": float(sol.residual_norm), "nfev": int(sol.nfev),
+                         "nflows": int(sol.nflows)})
             return math.nan, math.nan, math.nan
         H = _hamiltonian_kgps(sol)
         alt = min_altitude(sol, problem.r_earth, n=300)
@@ -134,7 +153,8 @@ def final_time_continuation(
                      "final_mass_kg": float(sol.zf[4] * sol.scaled.M), "hamiltonian_kgps": H,
                      "min_altitude_km": alt / 1e3, "final_polar_angle_deg": ph,
                      "switch_times_s": [float(x * tau) for x in sol.structure.ts],
-                     "residual_norm": float(sol.residual_norm), "nfev": int(sol.nfev)})
+                     "residual_norm": float(sol.residual_norm), "nfev": int(sol.nfev),
+                     "nflows": int(sol.nflows)})
         return H, alt, ph
 
     sol = start
@@ -166,16 +186,19 @@ def final_time_continuation(
             break
         if not _meets(problem, alt_new, ph_new, trial):
             # the limit boundary between tf (ok) and tf_new (violated): safeguarded regula falsi
-            # (Illinois) on the margin, bisection when the step would land near a bracket end
+            # (Illinois) on the margin, kept inside the bracket
             lo, hi, s_lo = tf, tf_new, sol
+            if not refine_boundary:
+                hi = lo
             g_lo, g_hi = _margin(problem, alt, ph, sol), _margin(problem, alt_new, ph_new, trial)
             side = 0
             for _ in range(60):
                 if hi - lo <= boundary_tol:
                     break
                 mid = lo + (hi - lo) * g_lo / (g_lo - g_hi) if math.isfinite(g_lo - g_hi) else 0.5 * (lo + hi)
-                if not (lo + 0.05 * (hi - lo) < mid < hi - 0.05 * (hi - lo)):
+                if not math.isfinite(mid):
                     mid = 0.5 * (lo + hi)
+                mid = min(max(mid, lo + 1e-3 * (hi - lo)), hi - 1e-3 * (hi - lo))
                 sm = resolve(s_lo, problem, final_time=mid)
                 _, a_m, p_m = record(sm, mid)
                 g_m = _margin(problem, a_m, p_m, sm) if sm.success else -1.0
@@ -221,4 +244,40 @@ def _continue_to_optimum(problem, sol, tf, tf_max, h, step_min, record):
     return None
 
 
-__all__ = ["FinalTimeOutcome", "final_time_continuation"]
+@dataclass
+class _Step(Result):
+    x: Any = None
+    sol: ShootingSolution | None = None
+
+
+def continue_to_final_time(problem, sol: ShootingSolution, tf_target: float, step: float = 100.0,
+                           step_min: float = 0.5) -> tuple[ShootingSolution | None, list[dict[str, Any]]]:
+    """Fixed-t_f continuation from ``sol`` to the final time ``tf_target`` [s] (same structure).
+
+    Uses :func:`lawden.pmp.continuation` (steps up to ``step`` seconds, halved on failure).
+    Returns the solution at ``tf_target`` (or None) and the history rows.
+    """
+    from lawden.ascent.shooting import PolarShooting
+    from lawden.pmp import continuation
+
+    s, st = sol.scaled, sol.structure
+
+    def solve_at(tf: float, y):
+        sh = PolarShooting(s, st.u0, st.ts.size, tf / s.tau)
+        ts = np.minimum(y[len(sol.p0):], tf / s.tau * (1 - 1e-6))
+        r = sh.solve(np.concatenate([y[: len(sol.p0)], ts]))
+        return _Step(success=r.success, message=r.message, nfev=r.nfev, njev=r.njev, nflows=r.nflows,
+                     residual_norm=r.residual_norm, x=np.concatenate([r.p0, r.structure.ts]), sol=r)
+
+    def record(r: _Step, tf: float) -> dict[str, Any]:
+        return {"parameter": "final time", "final_time_s": float(tf), "nflows": int(r.nflows),
+                "final_mass_kg": float(r.sol.zf[4] * s.M) if r.success else float("nan")}
+
+    y0 = np.concatenate([sol.p0, st.ts])
+    tf0 = st.tf * s.tau
+    out = continuation(solve_at, y0, tf0, float(tf_target), step=step, step_min=step_min, step_max=step,
+                       grow=1.5, record=record)
+    return (out.solutions.sol if out.success else None), out.history
+
+
+__all__ = ["FinalTimeOutcome", "final_time_continuation", "continue_to_final_time"]

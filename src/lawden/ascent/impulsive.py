@@ -100,23 +100,21 @@ def _dv_total(x0: np.ndarray, theta_f: float, tof: float, r_f: float, v_f: float
 
     Returns (dv0, dvf, dv0_vec_local, dvf_vec_local), or None when Lambert fails.
     """
-    r0, phi0, v0, g0 = x0
+    r0, phi0, v0, g0 = (float(x) for x in x0)
     c0, s0 = math.cos(phi0), math.sin(phi0)
-    er0, eh0 = np.array([c0, s0, 0.0]), np.array([-s0, c0, 0.0])
     th = phi0 + theta_f
-    erf, ehf = np.array([math.cos(th), math.sin(th), 0.0]), np.array([-math.sin(th), math.cos(th), 0.0])
-    vel0 = v0 * (math.sin(g0) * er0 + math.cos(g0) * eh0)
-    velT = v_f * ehf
+    cf, sf = math.cos(th), math.sin(th)
     try:
-        v1, v2 = _lambert(mu, r0 * er0, r_f * erf, tof)
-    except Exception:  # lamberthub raises on non-convergence / degenerate geometry
+        v1, v2 = _lambert(mu, (r0 * c0, r0 * s0, 0.0), (r_f * cf, r_f * sf, 0.0), tof)
+    except Exception:  # no transfer (degenerate geometry, no convergence): not a candidate
         return None
-    if not (np.all(np.isfinite(v1)) and np.all(np.isfinite(v2))):
+    v1x, v1y, v2x, v2y = float(v1[0]), float(v1[1]), float(v2[0]), float(v2[1])
+    if not all(math.isfinite(q) for q in (v1x, v1y, v2x, v2y)):
         return None
-    d0 = v1 - vel0
-    df = velT - v2
-    return (float(np.linalg.norm(d0)), float(np.linalg.norm(df)),
-            np.array([d0 @ er0, d0 @ eh0]), np.array([df @ erf, df @ ehf]))
+    # impulses in the local (radial, horizontal) frames; initial velocity (v sin g, v cos g)
+    d0 = (v1x * c0 + v1y * s0 - v0 * math.sin(g0), -v1x * s0 + v1y * c0 - v0 * math.cos(g0))
+    df = (-(v2x * cf + v2y * sf), v_f - (-v2x * sf + v2y * cf))
+    return math.hypot(*d0), math.hypot(*df), np.array(d0), np.array(df)
 
 
 def _final_mass(x0, m0, theta_f, tof, r_f, v_f, mu, v_e) -> float:
@@ -144,8 +142,8 @@ def _optimize(x0, m0, r_f, v_f, mu, v_e, guess=None) -> tuple[float, float, int]
 
     if guess is None:
         best = (1e30, None)
-        for th in np.linspace(0.1, 2 * math.pi - 0.1, 36):
-            for tof in np.linspace(0.05, 2.5, 40) * t_h:
+        for th in np.linspace(0.1, 2 * math.pi - 0.1, 18):
+            for tof in np.linspace(0.05, 2.5, 20) * t_h:
                 f = negm((th, tof))
                 if f < best[0]:
                     best = (f, (th, tof))

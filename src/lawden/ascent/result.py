@@ -32,7 +32,8 @@ class UpperStageResult(Result):
     Attributes
     ----------
     route : str
-        "impulsive" or "flat-earth" (the route that produced the solution).
+        "impulsive", "flat-earth" (the route that produced the solution) or "warm-start"
+        (shot from ``warm_start``, a neighbouring problem's solution).
     kind : str
         "extremal" (arcs follow the sign of the switching function) or
         "structure-constrained" (structure imposed by the operational limits,
@@ -85,12 +86,18 @@ class UpperStageResult(Result):
             rows.append((f"  {a['kind']}", f"{a['start_s']:9.2f} -> {a['end_s']:9.2f} s  ({a['end_s'] - a['start_s']:.2f} s)"))
         if self.costate0:
             th = self.costate0["thesis"]
-            rows.append(("costate0 (thesis)", "  ".join(f"{k}={th[k]:.6g}" for k in NAMES)))
+            rows.append(("costate0", "  ".join(f"{k}={th[k]:.6g} {THESIS_UNITS[k][0]}" for k in NAMES)))
         rows += [("hamiltonian", f"{self.hamiltonian:.5g} kg/s"), ("min altitude", f"{self.min_altitude_km:.1f} km"),
                  ("final polar angle", f"{self.final_polar_angle_deg:.2f} deg")]
         for los in self.losses:
             rows.append((f"  losses burn {los.get('burn', '?')}",
-                         ", ".join(f"{k}={v:.1f}" for k, v in los.items() if isinstance(v, float))))
+                         f"impulse {los.get('impulse_mps', float('nan')):.1f}, gravity "
+                         f"{los.get('gravity_loss_mps', float('nan')):.1f}, incidence "
+                         f"{los.get('incidence_loss_mps', float('nan')):.1f} m/s"))
+        if self.verification:
+            checks = self.verification.get("checks", {})
+            n_ok = sum(1 for v in checks.values() if v[2])
+            rows.append(("verification", f"{n_ok}/{len(checks)} checks passed: {self.verification.get('message', '')}"))
         if self.continuations:
             rows.append(("continuations", ", ".join(self.continuations)))
         for k, v in self.alternatives.items():

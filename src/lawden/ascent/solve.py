@@ -169,18 +169,25 @@ def _flat_solution(problem, final_time, res, tol):
         return None
     durs = tuple(a["end_s"] - a["start_s"] for a in out.arcs)
     u0 = 1.0 if out.arcs[0]["kind"] == "burn" else 0.0
-    tf = final_time
-    if tf is None:
-        tf_flat = float(out.final_time)
-        sol = solve_structure(problem, np.asarray(out.costate0), durs, u0=u0, final_time=tf_flat, tol=tol)
-        if sol.success:
-            return sol
-        return None
-    sol = solve_structure(problem, np.asarray(out.costate0), durs, u0=u0, final_time=tf, tol=tol)
-    return sol if sol.success else None
+    sol = solve_structure(problem, np.asarray(out.costate0), durs, u0=u0, final_time=float(out.final_time),
+                          tol=tol)
+    res.nfev += sol.nfev
+    res.nflows += sol.nflows
+    if not sol.success or final_time is None:
+        return sol if sol.success else None
+    # a fixed final time other than t_f^flat: final-time continuation to it (Sec. 6.2.6)
+    from lawden.ascent.final_time import continue_to_final_time
+
+    res.continuations.append("final-time")
+    sol, hist = continue_to_final_time(problem, sol, final_time)
+    res.history.extend(hist)
+    res.nfev += sum(h.get("nfev", 0) for h in hist)
+    res.nflows += sum(h.get("nflows", 0) for h in hist)
+    return sol
 
 
-def solve(problem: UpperStageProblem, route: str = "auto", *, tol: float = 1e-13) -> UpperStageResult:
+def solve(problem: UpperStageProblem, route: str = "auto", *, tol: float = 1e-13,
+          warm_start=None) -> UpperStageResult:
     """Maximum final mass of the upper stage, from scratch (no costate guess from the user).
 
     Parameters
@@ -189,6 +196,10 @@ def solve(problem: UpperStageProblem, route: str = "auto", *, tol: float = 1e-13
     route : {"auto", "impulsive", "flat-earth"}
     tol : float
         Taylor integrator tolerance.
+    warm_start : ShootingSolution, optional
+        A solution of a neighbouring problem (``result.solution``, e.g. the previous case of a
+        sweep): its costate and switching times are shot first (Newton, same structure); if that
+        fails, the routes run from scratch.  The result's route is then ``"warm-start"``.
 
     Returns
     -------
@@ -203,6 +214,9 @@ def solve(problem: UpperStageProblem, route: str = "auto", *, tol: float = 1e-13
         raise InvalidInputError("problem", problem, "an UpperStageProblem")
     if route not in ROUTES:
         raise InvalidInputError("route", route, "one of " + ", ".join(ROUTES))
+    if problem.limits.max_burns is not None and problem.limits.max_burns < 2:
+        raise InvalidInputError("limits.max_burns", problem.limits.max_burns,
+                                ">= 2 (this version solves burn-coast-burn structures)")
     t_start = time.perf_counter()
     res = UpperStageResult(problem_name=problem.name)
     fixed = problem.final_time != "optimal"
@@ -210,6 +224,15 @@ def solve(problem: UpperStageProblem, route: str = "auto", *, tol: float = 1e-13
 
     order = ["impulsive", "flat-earth"] if route == "auto" else [route]
     sol = bi = None
+    if warm_start is not None:
+        sol = resolve(warm_start, problem, final_time=tf_fixed if fixed else None, tol=tol)
+        res.nfev += sol.nfev
+        res.nflows += sol.nflows
+        res.history.append({"stage": "warm start", "success": sol.success, "residual_norm": sol.residual_norm,
+                            "nfev": sol.nfev})
+        if sol.success:
+            res.route = "warm-start"
+            order = []
     for r in order:
         if r == "impulsive":
             sol, bi = _impulsive_solution(problem, tf_fixed if fixed else None, res, tol)
@@ -227,33 +250,45 @@ def solve(problem: UpperStageProblem, route: str = "auto", *, tol: float = 1e-13
             f"{h.get('stage')}: {h.get('message', h.get('success'))}" for h in res.history if "stage" in h)
         return res
 
+    start = None
+    if not fixed and not sol.free_tf:
+        # flat-earth route: its solution is at t_f = t_f^flat; try the free-final-time point
+        start = sol
+        free = resolve(sol, problem, final_time=None)
+        if free.success:
+            sol = free
     rep = verify_solution(sol, problem)
     alt, phi = min_altitude(sol, problem.r_earth), polar_angle_deg(sol)
-    if not fixed and not _acceptable(problem, rep, alt, phi):
-        # Final-time continuation from the fixed-t_f problem at the estimate's (or this) final time
-        res.alternatives["free_final_time_stationary_point"] = {**_describe(sol, problem), "kind": rep.kind,
-                                                                "verified": rep.ok, "verification": rep.message}
+    if not fixed and (not sol.free_tf or not _acceptable(problem, rep, alt, phi)):
+        # Final-time continuation (Sec. 6.2.6) from a fixed-t_f solution
+        if sol.free_tf:
+            res.alternatives["free_final_time_stationary_point"] = {
+                **_describe(sol, problem), "kind": rep.kind, "verified": rep.ok, "verification": rep.message}
         res.continuations.append("final-time")
-        from lawden.ascent.impulsive import bi_impulse_for
-        from lawden.ascent.thrust_continuation import initial_guess
+        if start is None:
+            from lawden.ascent.impulsive import bi_impulse_for
+            from lawden.ascent.thrust_continuation import initial_guess
 
-        if bi is None:
-            bi = bi_impulse_for(problem)
-        d1, coast, d2 = initial_guess(problem, bi, problem.vehicle.thrust, None)
-        start = resolve(sol, problem, final_time=d1 + coast + d2)
-        if not start.success:
-            from lawden.ascent.shooting import solve_structure
+            if bi is None:
+                bi = bi_impulse_for(problem)
+            d1, coast, d2 = initial_guess(problem, bi, problem.vehicle.thrust, None)
+            start = resolve(sol, problem, final_time=d1 + coast + d2)
+            if not start.success:
+                from lawden.ascent.shooting import solve_structure
 
-            start = solve_structure(problem, bi.costate0, (d1, coast, d2), final_time=d1 + coast + d2, tol=tol)
+                start = solve_structure(problem, bi.costate0, (d1, coast, d2), final_time=d1 + coast + d2,
+                                        tol=tol)
         if start.success:
-            # the free-final-time point of this structure is already known: do not walk to it again
-            out = final_time_continuation(problem, start, seek_optimum=False)
+            # when the free-final-time point of this structure is known, do not walk to it again
+            out = final_time_continuation(problem, start, seek_optimum=not sol.free_tf)
             res.history.extend(out.history)
             res.nfev += sum(h.get("nfev", 0) for h in out.history)
-            local = out.local_optimum or sol
-            r_loc = verify_solution(local, problem)
-            res.alternatives["final_time_local_optimum"] = {**_describe(local, problem),
-                                                            "kind": r_loc.kind, "verified": r_loc.ok}
+            res.nflows += sum(h.get("nflows", 0) for h in out.history)
+            local = out.local_optimum or (sol if sol.free_tf else None)
+            if local is not None:
+                r_loc = verify_solution(local, problem)
+                res.alternatives["final_time_local_optimum"] = {**_describe(local, problem),
+                                                                "kind": r_loc.kind, "verified": r_loc.ok}
             res.alternatives["final_time_continuation"] = {"stop_reason": out.stop_reason}
             if out.best_acceptable is not None:
                 sol = out.best_acceptable

@@ -2,16 +2,17 @@
 
 Checks (Cerf 2012 Part 1 §2.2 necessary conditions; tolerances in physical units):
 
-* ``repropagation_*``: the initial state and costate, with the arcs as returned,
-  re-integrated by a second integrator (SciPy DOP853 on the compiled right-hand
-  side, not heyoka's Taylor scheme) meet the injection conditions (eq. 72);
+* ``repropagation_*``, ``engine_*``: the initial state and costate, with the arcs
+  as returned, re-integrated by a second integrator (:func:`lawden.pmp.verify_flow`:
+  SciPy DOP853 on the compiled right-hand side, not heyoka's Taylor scheme) meet
+  the injection conditions (eq. 72) and agree with the returned final state;
 * ``hamiltonian_drift``: H is constant along the arcs (autonomous problem) [kg/s];
 * ``free_time_H``: H(t_f) = 0 when the final time is free;
 * ``switching_signs`` (extremal only): S > 0 on every burn, S < 0 on every coast;
 * ``stationarity_ts<j>``: the final mass is stationary in each switching time:
   the derivative of the Lagrangian ``m_f + nu . psi(x_f)`` (multipliers nu = the
-  final costate) w.r.t. ``ts_j``, by central differences of two DOP853
-  re-propagations with ``ts_j`` moved, is zero [kg/s].
+  final costate) w.r.t. ``ts_j``, by Richardson-extrapolated central differences
+  of re-propagations with ``ts_j`` moved, is zero [kg/s].
 
 A solution whose switching signs disagree with its arcs is an extremal of
 nothing; it is accepted only as ``"structure-constrained"`` and only when the
@@ -52,32 +53,6 @@ class VerificationReport:
 
     def as_dict(self) -> dict[str, Any]:
         return {k: [float(v), float(t), bool(o)] for k, (v, t, o) in self.checks.items()}
-
-
-def _dop853(sol: ShootingSolution, ts: np.ndarray, tf: float, dense: bool = False):
-    """Re-propagate ``sol.z0`` over the arcs (u0, ts, tf) with SciPy DOP853 (scaled units)."""
-    from scipy.integrate import solve_ivp
-
-    model = polar_flow().model
-    prm = sol.scaled.params
-    edges = [0.0, *map(float, ts), float(tf)]
-    z = sol.z0.copy()
-    out_t, out_z, out_u = [], [], []
-    u = sol.structure.u0
-    for a, b in zip(edges[:-1], edges[1:], strict=True):
-        if b > a:
-            r = solve_ivp(lambda t, y, uu=u: model.rhs_fn(y, prm, uu), (a, b), z, method="DOP853",
-                          rtol=1e-13, atol=1e-13, dense_output=dense)
-            z = r.y[:, -1].copy()
-            if dense:
-                tt = np.linspace(a, b, 200)
-                out_t.append(tt)
-                out_z.append(r.sol(tt).T)
-                out_u.append(np.full(tt.size, u))
-        u = 1.0 - u
-    if dense:
-        return z, np.concatenate(out_t), np.vstack(out_z), np.concatenate(out_u)
-    return z
 
 
 def sample(sol: ShootingSolution, n: int = 600) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -121,19 +96,6 @@ def verify_solution(sol: ShootingSolution, problem, claim: str | None = None) ->
     checks: dict[str, tuple[float, float, bool]] = {}
     hs = s.M / s.tau  # kg/s per scaled H
 
-    # 1. second integrator
-    zf = _dop853(sol, st.ts, st.tf)
-    dr = abs(zf[0] - s.target[0]) * s.L
-    dv = abs(zf[2] - s.target[1]) * s.V
-    dg = abs(zf[3])
-    checks["repropagation_r_m"] = (dr, TOL_POSITION, dr <= TOL_POSITION)
-    checks["repropagation_v_mps"] = (dv, TOL_VELOCITY, dv <= TOL_VELOCITY)
-    checks["repropagation_gamma_rad"] = (dg, TOL_GAMMA, dg <= TOL_GAMMA)
-    dm = abs(zf[4] - sol.zf[4]) * s.M
-    checks["repropagation_mass_kg"] = (dm, 1e-6, dm <= 1e-6)
-    ptf = abs(zf[N + 1]) * s.M
-    checks["transversality_p_phi"] = (ptf, 1e-6, ptf <= 1e-6)
-
     # 2. H constant along the arcs
     t, z, u = fl.sample_structure(0.0, sol.z0, st.ts, st.tf, prm, st.u0, n=800)
     zc = np.ascontiguousarray(z.T)
@@ -152,7 +114,32 @@ def verify_solution(sol: ShootingSolution, problem, claim: str | None = None) ->
     worst = float(np.max(np.where(u > 0.5, -S, S))) if wrong.any() else 0.0
     signs_ok = not wrong.any()
 
-    # 4. stationarity of the final mass in each switching time (Lagrangian, multipliers = final costate)
+    # 1. second integrator: the engine's DOP853 re-propagation (pmp.verify_flow) of the arcs as
+    #    given; its final state is checked against the injection conditions in physical units
+    from lawden.pmp import Arc, verify_flow
+
+    arcs = [Arc(a, b, u_) for a, b, u_ in st.arcs]
+    eng_kind = "extremal" if claim == "extremal" or (claim is None and signs_ok) else "structure-constrained"
+    eng = verify_flow(model, 0.0, sol.z0, st.tf, prm, arcs, sol.zf, rtol=1e-9, kind=eng_kind)
+    zf = eng.zf
+    dr = abs(zf[0] - s.target[0]) * s.L
+    dv = abs(zf[2] - s.target[1]) * s.V
+    dg = abs(zf[3])
+    checks["repropagation_r_m"] = (dr, TOL_POSITION, dr <= TOL_POSITION)
+    checks["repropagation_v_mps"] = (dv, TOL_VELOCITY, dv <= TOL_VELOCITY)
+    checks["repropagation_gamma_rad"] = (dg, TOL_GAMMA, dg <= TOL_GAMMA)
+    dm = abs(zf[4] - sol.zf[4]) * s.M
+    checks["repropagation_mass_kg"] = (dm, 1e-6, dm <= 1e-6)
+    ptf = abs(zf[N + 1]) * s.M
+    checks["transversality_p_phi"] = (ptf, 1e-6, ptf <= 1e-6)
+    for k, v in eng.checks.items():
+        checks["engine_" + k] = (float(v[0]), float(v[1]), bool(v[2]))
+
+    # 4. stationarity of the final mass in each switching time (Lagrangian, multipliers = final
+    #    costate), by perturbing the switching times of re-propagated flows (no costate identity used)
+    from lawden.pmp import Flow
+
+    plain = Flow(model, tol=fl.tol, stm=False)
     lam_f = sol.zf[N:]
     for j in range(st.ts.size):
 
@@ -160,16 +147,31 @@ def verify_solution(sol: ShootingSolution, problem, claim: str | None = None) ->
             tp, tm = st.ts.copy(), st.ts.copy()
             tp[j] += delta
             tm[j] -= delta
-            zp, zm = _dop853(sol, tp, st.tf), _dop853(sol, tm, st.tf)
+            zp, zm = plain.with_structure(0.0, sol.z0, tp, st.tf, prm, st.u0).zf, \
+                plain.with_structure(0.0, sol.z0, tm, st.tf, prm, st.u0).zf
             return float(lam_f[[0, 2, 3, 4]] @ (zp - zm)[[0, 2, 3, 4]]) / (2 * delta)
 
         d = 1e-5  # scaled time; Richardson extrapolation removes the O(d^2) term
         dL = (4 * dlag(d / 2) - dlag(d)) / 3 * hs
         checks[f"stationarity_ts{j + 1}_kgps"] = (abs(dL), TOL_STATIONARITY, abs(dL) <= TOL_STATIONARITY)
 
+    base_ok = all(ok for k, (_, _, ok) in checks.items() if k not in ("engine_switching_signs", "engine_switch_S_zero"))
+    # which sign violations do the problem's limits explain?
     lim = problem.limits
-    imposed = bool(lim.first_burn_at_ignition or lim.max_burns is not None)
-    base_ok = all(ok for _, _, ok in checks.values())
+    nburns = sum(1 for _, _, uu in st.arcs if uu > 0.5)
+    start_region = np.zeros(S.size, dtype=bool)  # the contiguous wrong-sign run from t0 on a first burn
+    if st.u0 > 0.5:
+        k = 0
+        while k < S.size and wrong[k] and u[k] > 0.5:
+            start_region[k] = True
+            k += 1
+    v_start = bool(start_region.any())
+    v_coast = bool(np.any(wrong & (u < 0.5)))
+    v_other = bool(np.any(wrong & (u > 0.5) & ~start_region))
+    explained = ((not v_start or lim.first_burn_at_ignition)
+                 and (not v_coast or (lim.max_burns is not None and lim.max_burns <= nburns))
+                 and not v_other)
+    imposed = bool(lim.first_burn_at_ignition or (lim.max_burns is not None and lim.max_burns <= nburns))
     if claim == "extremal" or (claim is None and signs_ok):
         checks["switching_signs_kgps"] = (worst, tolS, signs_ok)
         kind = "extremal"
@@ -178,32 +180,26 @@ def verify_solution(sol: ShootingSolution, problem, claim: str | None = None) ->
             f"not an extremal: S has the wrong sign on an arc (worst {worst:.3g} kg/s)")
     elif claim == "structure-constrained" or (claim is None and imposed):
         kind = "structure-constrained"
-        ok = base_ok
         why = []
-        if S[0] < -tolS and st.u0 > 0.5:
+        if v_start:
             why.append("S < 0 at ignition (first burn at ignition imposed)")
-        if np.any((u < 0.5) & (S > tolS)):
+        if v_coast:
             why.append("S > 0 on a coast (maximum number of burns imposed)")
-        checks["structure_constraint_active_kgps"] = (worst, tolS, True)
+        if v_other:
+            why.append("S < 0 inside a burn (no limit explains it)")
+        checks["structure_constraint_explained"] = (worst, tolS, explained)
+        ok = base_ok and explained
         msg = "structure-constrained: " + ("; ".join(why) if why else "arcs also follow S")
-        if claim is None and not imposed:
-            ok = False
+        if not explained:
+            msg = "rejected " + msg + " (the limits do not impose this structure)"
     else:
         kind = "none"
         ok = False
         checks["switching_signs_kgps"] = (worst, tolS, False)
         msg = (f"rejected: S has the wrong sign on an arc (worst {worst:.3g} kg/s) and the problem "
                "imposes no burn structure")
-    if kind in ("extremal", "structure-constrained"):
-        # the engine's independent check (DOP853 re-propagation, H, switching signs for an extremal)
-        from lawden.pmp import Arc, verify_flow
-
-        arcs = [Arc(a, b, u_) for a, b, u_ in st.arcs]
-        eng = verify_flow(model, 0.0, sol.z0, st.tf, prm, arcs, sol.zf, rtol=1e-9, kind=kind)
-        for k, v in eng.checks.items():
-            checks["engine_" + k] = (float(v[0]), float(v[1]), bool(v[2]))
-        ok = ok and eng.ok
-        base_ok = base_ok and (eng.ok or kind == "extremal" and not signs_ok)
+    if kind == "extremal":
+        ok = ok and eng.ok  # includes the engine's S = 0 at switches and sign checks
     if not base_ok:
         bad = [k for k, (_, _, o) in checks.items() if not o]
         msg += "; failed: " + ", ".join(bad)

@@ -56,6 +56,41 @@ def _plot(result, path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+    _plot_path(result, path, plt)
+
+
+def _plot_path(result, path: Path, plt) -> Path | None:
+    """Continuation path (final mass, switching times, H vs the parameter; Fig. 7, 8, 11)."""
+    rows = [h for h in result.history if h.get("success") and "final_mass_kg" in h
+            and h.get("parameter") in ("final time", "thrust-level alpha")]
+    if len(rows) < 2:
+        return None
+    par = rows[0]["parameter"]
+    rows = [h for h in rows if h["parameter"] == par]
+    key = "final_time_s" if par == "final time" else "alpha"
+    rows.sort(key=lambda h: h[key])
+    x = [h[key] for h in rows]
+    fig, ax = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
+    ax[0].plot(x, [h["final_mass_kg"] for h in rows], "o-")
+    ax[0].set_ylabel("final mass [kg]")
+    for j in range(max(len(h.get("switch_times_s", [])) for h in rows)):
+        ax[1].plot(x, [h["switch_times_s"][j] if len(h.get("switch_times_s", [])) > j else float("nan")
+                       for h in rows], "o-", label=f"switch {j + 1}")
+    ax[1].set_ylabel("switching times [s]")
+    ax[1].legend()
+    if par == "final time":
+        ax[2].plot(x, [h.get("min_altitude_km", float("nan")) for h in rows], "o-")
+        ax[2].set_ylabel("min altitude [km]")
+    else:
+        ax[2].plot(x, [h.get("final_time_s", float("nan")) for h in rows], "o-")
+        ax[2].set_ylabel("final time [s]")
+    ax[2].set_xlabel("final time [s]" if par == "final time" else "thrust-level alpha (eq. 141)")
+    fig.suptitle(f"{result.problem_name}: {par} continuation")
+    fig.tight_layout()
+    out = path.with_name(path.stem + "_continuation" + path.suffix)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
 
 
 @app.command("solve")
@@ -103,7 +138,8 @@ def solve_cmd(
             console.print("[yellow]no solution to plot[/yellow]")
         else:
             _plot(res, plot)
-            console.print(f"figure written to {plot}")
+            extra = plot.with_name(plot.stem + "_continuation" + plot.suffix)
+            console.print(f"figure written to {plot}" + (f" and {extra}" if extra.exists() else ""))
     if not res.success:
         raise typer.Exit(code=1)
 

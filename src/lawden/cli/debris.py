@@ -31,6 +31,7 @@ def plan_cmd(
 ) -> None:
     """Select and order debris, with drift orbits and dates, at minimum delta-v."""
     from rich.console import Console
+    from rich.markup import escape
     from rich.table import Table
 
     from lawden.constants import DAY, J2_CERF_PRINTED, J2_WGS84, R_EQ_EARTH
@@ -56,9 +57,10 @@ def plan_cmd(
     if not res.success:
         con.print(f"[red]{res.message}[/red]")
         raise typer.Exit(1)
-    tab = Table(title=f"lawden debris plan ({method}): {' -> '.join(res.path)}")
-    for col in ("from", "to", "drift a [km]", "drift alt [km]", "drift i [deg]", "dRAAN [deg]", "dv [m/s]",
-                "T [days]", "depart [day]", "arrive [day]"):
+    tab = Table(title=escape(f"lawden debris plan ({method}): {' -> '.join(res.path)}"))
+    tab.caption = escape("a_d, h_d, i_d: drift semi-major axis [km], altitude [km], inclination [deg]; "
+                   "dRAAN: RAAN gap closed [deg]; T, t_dep, t_arr: duration and dates [days]")
+    for col in ("from", "to", "a_d", "h_d", "i_d", "dRAAN", "dv m/s", "T", "t_dep", "t_arr"):
         tab.add_column(col, justify="right")
     for leg in res.legs:
         tab.add_row(leg["from"], leg["to"], f"{leg['drift_sma_km']:.1f}", f"{leg['drift_alt_km']:.1f}",
@@ -68,7 +70,7 @@ def plan_cmd(
     con.print(tab)
     if res.iterations:
         it = Table(title="iterations (Cerf 2012 Table 6 shape)")
-        for col in ("iteration", "B&B nodes", "path", "dv [m/s]", "duration [days]"):
+        for col in ("iteration", "B&B nodes", "path", escape("dv [m/s]"), escape("duration [days]")):
             it.add_column(col, justify="right")
         for row in res.iterations:
             it.add_row(str(row["iteration"]), "" if row["nodes"] is None else str(row["nodes"]),

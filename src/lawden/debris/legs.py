@@ -96,48 +96,60 @@ class LegModel:
         return tuple(out)
 
     # -- lower bounds ----------------------------------------------------------
-    def _build_grid(self):
-        """Drift-cost grid per ordered pair and sense, with a sparse table for range minima."""
-        n = self.n_nodes
-        ag = np.arange(self.a_min, self.a_max + 0.5 * self.a_step, self.a_step)
-        I, J = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
-        tables = {}
-        lip = {}
-        for s in (+1, -1):
-            inc_d = self.drift_inc(I, J, s)[..., None]
-            f = drift_transfer_dv(self.a[I][..., None], self.inc[I][..., None], self.a[J][..., None],
-                                  self.inc[J][..., None], ag[None, None, :], inc_d, self.mu)
-            # Cellwise lower values: on cell [a_k, a_k+1] the cost is >= min(f_k, f_k+1) - L_k h / 2
-            # with L_k a local Lipschitz constant: 1.5 x the largest slope of the cell and its two
-            # neighbours (the cost is a sum of four smooth burns whose slopes vary by a few % over
-            # 3 grid steps; the kinks where a burn vanishes lie between cells of known slopes).
-            d = np.abs(np.diff(f, axis=-1)) / self.a_step
-            dpad = np.concatenate([d[..., :1], d, d[..., -1:]], axis=-1)
-            lk = 1.5 * np.maximum(np.maximum(dpad[..., :-2], dpad[..., 1:-1]), dpad[..., 2:])
-            f = np.minimum(f[..., :-1], f[..., 1:]) - 0.5 * lk * self.a_step
-            del lk, d, dpad
-            levels = [f]
-            k = 1
-            while (1 << k) <= f.shape[-1]:
-                prev = levels[-1]
-                h = 1 << (k - 1)
-                levels.append(np.minimum(prev[..., :-h], prev[..., h:]))
-                k += 1
-            tables[s] = levels
-        self._grid = (ag, tables, lip)
+    def _ensure_grid(self, i, j):
+        """Build (lazily, per ordered pair) the drift-cost grid and its sparse table of minima.
 
-    def _range_min(self, s, i, j, lo_idx, hi_idx):
-        """min of the grid cost over indices ``lo_idx..hi_idx`` (inclusive), vectorized."""
-        ag, tables, _ = self._grid
-        levels = tables[s]
+        Stored in float32, rounded down by 1e-3 m/s so that the stored values stay lower bounds.
+        Returns the slot index array of the pairs ``(i, j)``.
+        """
+        n = self.n_nodes
+        if self._grid is None:
+            ag = np.arange(self.a_min, self.a_max + 0.5 * self.a_step, self.a_step)
+            self._grid = {"ag": ag, "slot": np.full((n, n), -1, dtype=np.int64), "tables": {+1: None, -1: None}}
+        G = self._grid
+        ag = G["ag"]
+        code = np.unique(np.asarray(i) * n + np.asarray(j))
+        code = code[G["slot"].ravel()[code] < 0]
+        if code.size:
+            I, J = code // n, code % n
+            start = 0 if G["tables"][+1] is None else G["tables"][+1][0].shape[0]
+            for s in (+1, -1):
+                inc_d = self.drift_inc(I, J, s)[:, None]
+                f = drift_transfer_dv(self.a[I][:, None], self.inc[I][:, None], self.a[J][:, None],
+                                      self.inc[J][:, None], ag[None, :], inc_d, self.mu)
+                # Cellwise lower values: on cell [a_k, a_k+1] the cost is >= min(f_k, f_k+1) - L_k h/2
+                # with L_k a local Lipschitz constant: 1.5 x the largest slope of the cell and its
+                # two neighbours (the cost is a sum of four smooth burns whose slopes vary by a few
+                # % over 3 grid steps; the kinks where a burn vanishes lie between cells of known
+                # slopes).
+                d = np.abs(np.diff(f, axis=-1)) / self.a_step
+                dpad = np.concatenate([d[:, :1], d, d[:, -1:]], axis=-1)
+                lk = 1.5 * np.maximum(np.maximum(dpad[:, :-2], dpad[:, 1:-1]), dpad[:, 2:])
+                f = np.minimum(f[:, :-1], f[:, 1:]) - 0.5 * lk * self.a_step
+                f = (f - 1e-3).astype(np.float32)
+                levels = [f]
+                k = 1
+                while (1 << k) <= f.shape[-1]:
+                    prev = levels[-1]
+                    h = 1 << (k - 1)
+                    levels.append(np.minimum(prev[:, :-h], prev[:, h:]))
+                    k += 1
+                old = G["tables"][s]
+                G["tables"][s] = levels if old is None else [np.concatenate([a, b]) for a, b in zip(old, levels, strict=True)]
+            G["slot"].ravel()[code] = start + np.arange(code.size)
+        return G["slot"][np.asarray(i), np.asarray(j)]
+
+    def _range_min(self, s, slot, lo_idx, hi_idx):
+        """min of the grid cost over cells ``lo_idx..hi_idx`` (inclusive), vectorized."""
+        levels = self._grid["tables"][s]
         length = hi_idx - lo_idx + 1
         k = np.floor(np.log2(np.maximum(length, 1))).astype(int)
         out = np.full(np.shape(lo_idx), np.inf)
         for kk in np.unique(k):
             m = k == kk
             lev = levels[kk]
-            a1 = lev[i[m], j[m], lo_idx[m]]
-            a2 = lev[i[m], j[m], hi_idx[m] - (1 << kk) + 1]
+            a1 = lev[slot[m], lo_idx[m]]
+            a2 = lev[slot[m], hi_idx[m] - (1 << kk) + 1]
             out[m] = np.minimum(a1, a2)
         return out
 
@@ -151,12 +163,11 @@ class LegModel:
         inverted), where the cost is bounded below by the grid minimum minus ``L h / 2``
         (local Lipschitz constant ``L``, grid step ``h``).  ``inf`` if no feasible drift exists.
         """
-        if self._grid is None:
-            self._build_grid()
-        ag, _, lip = self._grid
         i, j, t_lo, t_hi, T_lo, T_hi = np.broadcast_arrays(
             np.asarray(i), np.asarray(j), np.asarray(t_lo, float), np.asarray(t_hi, float),
             np.asarray(T_lo, float), np.asarray(T_hi, float))
+        slot = self._ensure_grid(i, j)
+        ag = self._grid["ag"]
         T_lo = np.maximum(T_lo, 1.0)
         dr = self.rate[j] - self.rate[i]
         d_lo = self.raan[j] - self.raan[i] + dr * t_lo
@@ -202,7 +213,7 @@ class LegModel:
                 hi_idx = np.clip(np.ceil((hi_a - self.a_min) / self.a_step) - 1, 0, ncell - 1).astype(int)
                 lo_idx = np.where(feas, lo_idx, 0)
                 hi_idx = np.where(feas, np.maximum(hi_idx, lo_idx), 0)
-                v = self._range_min(s, i, j, lo_idx, hi_idx)
+                v = self._range_min(s, slot, lo_idx, hi_idx)
                 best = np.where(feas, np.minimum(best, v), best)
         return np.maximum(best, 0.0)
 

@@ -88,8 +88,15 @@ def optimize_split(model: LegModel, path, budget: float, T0=None, maxiter: int =
         T0 = initial_split(model, path, budget)
     start = evaluate(model, path, T0)
     if not np.isfinite(start["total"]):
-        start["success"] = False
-        return start
+        # no feasible start: search one among the box centres of a short branch and bound
+        from lawden.debris.exact import path_branch_and_bound
+
+        _, val, Tb = path_branch_and_bound(model, path, budget, np.inf, max_boxes=2000)
+        if Tb is None or not np.isfinite(val):
+            start["success"] = False
+            return start
+        T0 = Tb
+        start = evaluate(model, path, T0)
     senses = start["sense"]
 
     def f(x):

@@ -51,22 +51,38 @@ def preoptimize(model: LegModel, T0: float, t_dep: float = 0.0, dv_max: float = 
                      feasible=feas, T0=T0, t_dep=t_dep)
 
 
-def fixed_duration_path(model: LegModel, T_leg: float, *, max_enum: int = 2_000_000):
-    """Best path when every transfer lasts exactly ``T_leg`` (Cerf 2012 §5.2, Table 5).
+def slot_costs(model: LegModel, T_leg: float, *, at_most: bool = True, n_grid: int = 200) -> np.ndarray:
+    """Leg costs [m/s] of every ordered pair in every time slot, shape (L, n_nodes, n_nodes).
 
-    Leg ``k`` departs at ``k T_leg + offset_k``; exhaustive enumeration of the ordered
+    Slot ``k`` departs at ``k T_leg + offset_k``; the leg lasts ``<= T_leg`` (the
+    pre-optimization of §4.5, ``at_most=True``) or exactly ``T_leg``.
+    """
+    c = model.campaign
+    L = c.n_legs
+    n = model.n_nodes
+    from lawden.debris.path import leg_offsets
+
+    off = leg_offsets(model, L)
+    I, J = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    Tg = np.linspace(T_leg / n_grid, T_leg, n_grid) if at_most else np.array([T_leg])
+    C = np.stack([model.cost(I[..., None], J[..., None], k * T_leg + off[k], Tg[None, None, :])[0].min(axis=-1)
+                  for k in range(L)])
+    C[:, np.arange(n), np.arange(n)] = np.inf
+    return C
+
+
+def fixed_duration_path(model: LegModel, T_leg: float, *, at_most: bool = True, max_enum: int = 2_000_000):
+    """Best path when every transfer gets a slot of ``T_leg`` (Cerf 2012 §5.2, Table 5; §5.4).
+
+    Leg ``k`` departs at ``k T_leg + offset_k`` and lasts ``<= T_leg`` (``at_most``, the
+    pre-optimization semantics) or exactly ``T_leg``; exhaustive enumeration of the ordered
     selections (``N!/(N-n)!`` <= ``max_enum``).  Returns ``(total, path, costs)``.
     """
     c = model.campaign
     L = c.n_legs
     N = c.n_candidates
     n = model.n_nodes
-    from lawden.debris.path import leg_offsets
-
-    off = leg_offsets(model, L)
-    I, J = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
-    C = np.stack([model.cost(I, J, k * T_leg + off[k], T_leg)[0] for k in range(L)])
-    C[:, np.arange(n), np.arange(n)] = np.inf
+    C = slot_costs(model, T_leg, at_most=at_most)
     count = 1
     for q in range(c.n_select):
         count *= N - q
@@ -85,4 +101,4 @@ def fixed_duration_path(model: LegModel, T_leg: float, *, max_enum: int = 2_000_
     return float(best[0]) + c.dv_deorb * c.n_select, p, np.array([C[k, p[k], p[k + 1]] for k in range(L)])
 
 
-__all__ = ["PairTable", "preoptimize", "fixed_duration_path"]
+__all__ = ["PairTable", "preoptimize", "fixed_duration_path", "slot_costs"]

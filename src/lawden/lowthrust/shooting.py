@@ -27,7 +27,7 @@ from lawden.lowthrust.perturbations import J2
 from lawden.lowthrust.problem import LowThrustProblem
 from lawden.lowthrust.system import CFunc, PMPSystem, engine_model
 
-__all__ = ["Transcription", "newton"]
+__all__ = ["Transcription", "newton", "fd_jacobian"]
 
 
 def _wrap(x):
@@ -166,16 +166,35 @@ class Transcription:
         return self.plain(0.0, self.z0(p0), tf, self.params(eps))
 
 
-def newton(tr: Transcription, y0, eps: float = 1.0, xtol: float = 1e-12, maxfev: int = 200,
-           method: str = "hybr", ftol: float = 1e-9) -> dict:
-    """Solve ``tr.residual(y, eps) = 0`` with MINPACK (scipy ``root``) and the STM Jacobian.
+def fd_jacobian(tr: Transcription, y, eps: float = 1.0, rel: float = 1e-7):
+    """Residual and forward-difference Jacobian (n_unknowns + 1 plain flows)."""
+    y = np.asarray(y, float)
+    F0 = tr.residual(y, eps, jac=False)
+    J = np.empty((F0.size, y.size))
+    for j in range(y.size):
+        h = rel * max(1.0, abs(y[j]))
+        e = y.copy()
+        e[j] += h
+        J[:, j] = (tr.residual(e, eps, jac=False) - F0) / h
+    return F0, J
 
+
+def newton(tr: Transcription, y0, eps: float = 1.0, xtol: float = 1e-12, maxfev: int = 200,
+           method: str = "hybr", ftol: float = 1e-9, jac: str = "stm") -> dict:
+    """Solve ``tr.residual(y, eps) = 0`` with MINPACK (scipy ``root``).
+
+    ``jac="stm"``: exact Jacobian from the variational equations (with switching jumps);
+    ``jac="fd"``: forward differences on the plain flow.
     Returns a dict ``x, fun, success, message, nfev, residual_norm, seconds``.
     """
     t = _time.perf_counter()
     n0 = tr.nflows
+    if jac not in ("stm", "fd"):
+        raise InvalidInputError("jac", jac, "'stm' or 'fd'")
 
     def fun(y):
+        if jac == "fd":
+            return fd_jacobian(tr, y, eps)
         return tr.residual(y, eps, jac=True)
 
     try:

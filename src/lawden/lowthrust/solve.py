@@ -200,23 +200,69 @@ def _fail(res: LowThrustResult, msg: str, hist, t) -> LowThrustResult:
     return res
 
 
-def solve_time(problem: LowThrustProblem, elements="mee", y0=None, *, tol=1e-12,
-               maxfev=200) -> LowThrustResult:
-    """Minimum time (f = 1, free tf, H(tf) = 0) from ``y0 = (p0, tf)`` (scaled)."""
+def solve_time(problem: LowThrustProblem, elements="mee", y0=None, *, tol=1e-12, maxfev=200,
+               jac="fd", starts: int = 12, keep: int = 3, seed: int = 1,
+               tf_guess: float | None = None, T_start: float | None = None) -> LowThrustResult:
+    """Minimum time (f = 1, free tf, H(tf) = 0).
+
+    With ``y0 = (p0, tf)`` (scaled, engine costate) one shooting solve.  Without it, the
+    automatic route: if ``T_start`` (N) is given and differs from ``problem.T_max``, solve
+    at ``T_start`` first and continue on the thrust (:func:`thrust_ladder`).  At the
+    starting level, ``starts`` random costates (normal, seeded) and final times uniform in
+    [0.8, 1.2] ``tf_guess`` are shot; among the first ``keep`` converged extremals the one
+    of least final time is returned (other extremals of larger tf exist).
+    """
     t = _time.perf_counter()
     if problem.tof is not None:
         problem = problem.with_tof(None)
+    if y0 is None and T_start is not None and abs(T_start - problem.T_max) > 1e-12 * T_start:
+        first = solve_time(problem.with_thrust(T_start), elements, None, tol=tol, jac=jac,
+                           starts=starts, keep=keep, seed=seed, tf_guess=tf_guess)
+        if not first.success:
+            return first
+        return thrust_ladder(problem.with_thrust(T_start), problem.T_max, first.unknowns,
+                             elements=elements, tol=tol, jac=jac)
     tr = transcription(problem, elements, "time", False, tol)
-    if y0 is None:
-        raise InvalidInputError("y0", None, "an initial guess (p0, tf) for minimum time; see thrust_ladder")
-    sol = newton(tr, np.asarray(y0, float), 1.0, method="hybr", maxfev=maxfev)
-    hist = [{"T_max": problem.T_max, "success": sol["success"], "residual_norm": sol["residual_norm"],
-             "nfev": sol["nfev"]}]
-    return _result(tr, sol, 1.0, hist, t)
+    if y0 is not None:
+        sol = newton(tr, np.asarray(y0, float), 1.0, method="hybr", maxfev=maxfev, jac=jac)
+        hist = [{"T_max": problem.T_max, "success": sol["success"],
+                 "residual_norm": sol["residual_norm"], "nfev": sol["nfev"]}]
+        return _result(tr, sol, 1.0, hist, t)
+    if tf_guess is None:
+        tf_guess = _tf_guess(problem) / tr.scaling.time
+    rng = np.random.default_rng(seed)
+    hist, good = [], []
+    for _ in range(int(starts)):
+        p0 = rng.normal(size=tr.n + 1)
+        p0[-1] = -abs(p0[-1]) * 0.01
+        tf0 = tf_guess * rng.uniform(0.8, 1.2)
+        sol = newton(tr, np.r_[p0, tf0], 1.0, method="hybr", maxfev=maxfev, jac=jac)
+        hist.append({"T_max": problem.T_max, "success": sol["success"],
+                     "residual_norm": sol["residual_norm"], "nfev": sol["nfev"],
+                     "tf_h": float(sol["x"][-1] * tr.scaling.time / 3600.0)})
+        if sol["success"] and sol["x"][-1] > 0:
+            good.append(sol)
+            if len(good) >= keep:
+                break
+    if not good:
+        return _fail(_result(tr, sol, 1.0, hist, t), f"no convergence from {starts} starts", hist, t)
+    best = min(good, key=lambda s: s["x"][-1])
+    return _result(tr, best, 1.0, hist, t)
+
+
+def _tf_guess(problem: LowThrustProblem) -> float:
+    """Crude minimum-time scale [s]: 0.75 dv m0 / T_max, dv the difference of the circular
+    speeds at the initial and final semi-latus recta (an Edelbaum-like estimate)."""
+    p0 = float(problem.initial_mee()[0])
+    tg = problem.target
+    pf = float(tg.mee[0]) if tg.kind == "orbit" else float(
+        np.linalg.norm(np.cross(tg.r, tg.v)) ** 2 / problem.mu)
+    dv = abs(math.sqrt(problem.mu / pf) - math.sqrt(problem.mu / p0))
+    return 0.75 * max(dv, 1.0) * problem.m0 / problem.T_max
 
 
 def thrust_ladder(problem: LowThrustProblem, T_end: float, y0, *, elements="mee", tol=1e-12,
-                  step=0.15, step_min=1e-3, step_max=0.3, callback=None) -> LowThrustResult:
+                  step=0.15, step_min=1e-3, step_max=0.3, callback=None, jac="fd") -> LowThrustResult:
     """Minimum-time continuation on the thrust level, in log T, from ``problem.T_max`` to ``T_end``.
 
     Warm start by secant extrapolation of the two last solutions (in log T); the step is
@@ -226,7 +272,7 @@ def thrust_ladder(problem: LowThrustProblem, T_end: float, y0, *, elements="mee"
     x0 = math.log(problem.T_max)
     x1 = math.log(float(T_end))
     sgn = 1.0 if x1 > x0 else -1.0
-    res = solve_time(problem, elements, y0, tol=tol)
+    res = solve_time(problem, elements, y0, tol=tol, jac=jac)
     hist = list(res.history)
     if not res.success:
         return _fail(res, "first thrust level did not converge", hist, t)
@@ -242,7 +288,7 @@ def thrust_ladder(problem: LowThrustProblem, T_end: float, y0, *, elements="mee"
             yg = pts[-1][1]
         pb = problem.with_thrust(math.exp(xn)).with_tof(None)
         trn = transcription(pb, elements, "time", False, tol)
-        sol = newton(trn, yg, 1.0, method="hybr", maxfev=60)
+        sol = newton(trn, yg, 1.0, method="hybr", maxfev=60, jac=jac)
         row = {"T_max": math.exp(xn), "success": sol["success"], "residual_norm": sol["residual_norm"],
                "nfev": sol["nfev"], "tf_h": float(sol["x"][-1] * trn.scaling.time / 3600.0)}
         hist.append(row)

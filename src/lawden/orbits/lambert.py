@@ -1,20 +1,20 @@
-"""Lambert's problem through :func:`lamberthub.izzo2015` (Izzo 2015), SI units.
+"""Lambert's problem (Izzo 2015), SI units: input checks, named branches, two back-ends.
 
-A thin wrapper that checks its input, names the branches and converts
-lamberthub's exceptions into lawden's.  The solver itself is Izzo's (2015)
-Householder iteration on Lancaster-Blanchard's universal variable ``x``, as
-implemented by lamberthub (inherited from poliastro).
+The default back-end, ``method="izzo2015"``, is :mod:`lawden.orbits.izzo`, a pure-Python
+implementation of Izzo's (2015) algorithm on scalar floats: no compilation, so the first call
+of a process costs what every later call costs (a few tens of microseconds).
+``method="lamberthub"`` calls :func:`lamberthub.izzo2015` (numba, from poliastro), kept as an
+independent cross-check; it is imported on first use only.
 
 Notes
 -----
-lamberthub compiles its kernels with numba on first use (no on-disk cache).
-The first call of a process therefore pays the JIT compilation: measured
-5.4 s on an idle core of the 2-core build machine and up to 15 s when the machine is
-loaded (plus 0.5 s to import lamberthub and numba); every later call takes about
-0.2 ms.  Batch work should solve many problems per process (e.g. one worker process per
-core in a sweep), not one problem per process.  The wrapper always passes the same
-argument types (float64 arrays, float, int, bool) so that numba compiles one
-specialisation only.
+lamberthub compiles its kernels with numba on first use (no on-disk cache): importing numba
+and lamberthub costs about 2 s and the first call 5 to 21 s on the 2-core build machine
+(idle to loaded), in every new process.  That used to dominate a half-second upper-stage
+solve from the CLI and every pytest-xdist worker, hence the pure-Python default.  The two
+back-ends agree to ~1e-14 relative on random 0- and multi-revolution transfers
+(tests/orbits/test_orbits_izzo.py); ``benchmarks/lambert.py`` measures their cold and warm
+costs.
 
 References
 ----------
@@ -27,28 +27,29 @@ Algorithm 5.2, Example 5.2.
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lawden.errors import InvalidInputError, LawdenError, check_positive
+from lawden.errors import InvalidInputError, check_positive
+from lawden.orbits import izzo as _izzo_mod
+from lawden.orbits.izzo import LambertConvergenceError
 
 log = logging.getLogger(__name__)
 
 #: Smallest ``|sin(transfer angle)|`` accepted: below it the transfer plane is undefined.
 COLLINEAR_SIN_TOL = 1e-10
-#: Tolerances passed to Izzo's Householder iteration on ``x`` (dimensionless).
+#: Tolerances passed to lamberthub's Householder iteration on Izzo's ``x`` (dimensionless).
 _X_ATOL = 1e-12
 _X_RTOL = 1e-12
 _MAXITER = 35
 
 Branch = Literal["low", "high"]
-
-
-class LambertConvergenceError(LawdenError, RuntimeError):
-    """Izzo's iteration did not converge (never observed away from degenerate geometry)."""
+Method = Literal["izzo2015", "lamberthub"]
+_METHODS = ("izzo2015", "lamberthub")
 
 
 @dataclass(frozen=True)
@@ -60,8 +61,8 @@ class LambertBranch:
     revs : int
         Number of complete revolutions (``>= 0``).
     branch : str or None
-        ``"low"`` or ``"high"`` for ``revs >= 1`` (lamberthub's ``low_path``), ``None`` for
-        ``revs == 0`` (single solution).
+        ``"low"`` or ``"high"`` for ``revs >= 1`` (``"low"`` is the larger root in Izzo's ``x``,
+        lamberthub's ``low_path=True``), ``None`` for ``revs == 0`` (single solution).
     v1, v2 : ndarray, shape (3,)
         Velocities at departure and arrival [m/s].
     """
@@ -72,43 +73,64 @@ class LambertBranch:
     v2: np.ndarray
 
 
-def _vector3(name: str, value: ArrayLike) -> np.ndarray:
+def _vector3(name: str, value: ArrayLike) -> list[float]:
+    """``value`` as a list of 3 finite floats, not all zero, else ``InvalidInputError(name)``."""
     try:
-        x = np.array(value, dtype=np.float64).reshape(-1)
+        x = np.asarray(value, dtype=np.float64).reshape(-1)
     except (TypeError, ValueError):
         raise InvalidInputError(name, value, "a position vector of 3 finite numbers in m") from None
-    if x.shape != (3,) or not np.all(np.isfinite(x)):
+    if x.shape != (3,):
         raise InvalidInputError(name, value, "a position vector of 3 finite numbers in m")
-    if not np.linalg.norm(x) > 0.0:
+    a, b, c = out = x.tolist()
+    n2 = a * a + b * b + c * c
+    if not math.isfinite(n2) or not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)):
+        raise InvalidInputError(name, value, "a position vector of 3 finite numbers in m")
+    if not n2 > 0.0:
         raise InvalidInputError(name, value, "a nonzero position vector in m")
-    return np.ascontiguousarray(x)
+    return out
 
 
-def _lambert_iv(r1, r2, tof, mu, revs):
+def _lambert_iv(r1, r2, tof, mu, revs, method):
     """Validate and convert the input of :func:`lambert` (SciPy-style ``_xxx_iv`` helper)."""
+    if method not in _METHODS:
+        raise InvalidInputError("method", method, "'izzo2015' or 'lamberthub'")
     r1 = _vector3("r1", r1)
     r2 = _vector3("r2", r2)
     tof = check_positive("tof", tof, "s")
     mu = check_positive("mu", mu, "m^3/s^2")
     if isinstance(revs, bool) or not isinstance(revs, int | np.integer) or revs < 0:
         raise InvalidInputError("revs", revs, "a non-negative integer number of revolutions")
-    s = np.linalg.norm(np.cross(r1, r2)) / (np.linalg.norm(r1) * np.linalg.norm(r2))
+    (a1, b1, c1), (a2, b2, c2) = r1, r2
+    hx, hy, hz = b1 * c2 - c1 * b2, c1 * a2 - a1 * c2, a1 * b2 - b1 * a2
+    s = math.sqrt(hx * hx + hy * hy + hz * hz) / math.sqrt(
+        (a1 * a1 + b1 * b1 + c1 * c1) * (a2 * a2 + b2 * b2 + c2 * c2)
+    )
     if s < COLLINEAR_SIN_TOL:
         raise InvalidInputError(
             "r2",
-            r2.tolist(),
+            r2,
             "a position not collinear with r1 (transfer angle 0 or 180 deg "
             "leaves the transfer plane undefined)",
         )
     return r1, r2, tof, mu, int(revs)
 
 
-def _izzo(r1, r2, tof, mu, revs, prograde, low_path):
-    from lamberthub import izzo2015  # lazy: importing numba costs ~0.5 s
+def _lamberthub(r1, r2, tof, mu, revs, prograde, low_path):
+    """One solve by :func:`lamberthub.izzo2015` (numba; the cross-check back-end)."""
+    from lamberthub import izzo2015  # lazy: importing numba costs ~2 s
 
     try:
         v1, v2 = izzo2015(
-            mu, r1, r2, tof, revs, bool(prograde), bool(low_path), _MAXITER, _X_ATOL, _X_RTOL
+            mu,
+            np.array(r1, dtype=np.float64),
+            np.array(r2, dtype=np.float64),
+            tof,
+            revs,
+            bool(prograde),
+            bool(low_path),
+            _MAXITER,
+            _X_ATOL,
+            _X_RTOL,
         )
     except ValueError:
         raise InvalidInputError(
@@ -118,8 +140,15 @@ def _izzo(r1, r2, tof, mu, revs, prograde, low_path):
             "(the minimum-time multi-revolution transfer is longer than tof)",
         ) from None
     except (RuntimeError, AssertionError) as exc:
-        raise LambertConvergenceError(f"izzo2015 failed: {exc}") from exc
+        raise LambertConvergenceError(f"lamberthub.izzo2015 failed: {exc}") from exc
     return np.asarray(v1, dtype=float), np.asarray(v2, dtype=float)
+
+
+def _solve(r1, r2, tof, mu, revs, prograde, low_path, method):
+    if method == "izzo2015":
+        v1, v2 = _izzo_mod.izzo2015(r1, r2, tof, mu, revs, bool(prograde), low_path)
+        return np.array(v1), np.array(v2)
+    return _lamberthub(r1, r2, tof, mu, revs, prograde, low_path)
 
 
 def lambert(
@@ -131,6 +160,7 @@ def lambert(
     prograde: bool = True,
     revs: int = 0,
     branch: Branch = "low",
+    method: Method = "izzo2015",
 ) -> tuple[np.ndarray, np.ndarray]:
     """Solve Lambert's problem: the Keplerian arc from ``r1`` to ``r2`` in time ``tof``.
 
@@ -150,11 +180,13 @@ def lambert(
     revs : int, optional
         Number of complete revolutions ``M >= 0``.
     branch : {"low", "high"}, optional
-        For ``revs >= 1``, which of the two solutions: ``"low"`` is lamberthub's
-        ``low_path=True`` (the larger root in Izzo's ``x``; in the tests, prograde and
-        retrograde, it is the solution with the larger semi-major axis), ``"high"`` the
-        other one.
+        For ``revs >= 1``, which of the two solutions: ``"low"`` is the larger root in Izzo's
+        ``x`` (lamberthub's ``low_path=True``; in the tests, prograde and retrograde, it is
+        the solution with the larger semi-major axis), ``"high"`` the other one.
         Ignored for ``revs == 0``.
+    method : {"izzo2015", "lamberthub"}, optional
+        Back-end: lawden's pure-Python Izzo solver (default, no start-up cost) or
+        :func:`lamberthub.izzo2015` (numba; 5-20 s JIT on the first call of a process).
 
     Returns
     -------
@@ -165,14 +197,9 @@ def lambert(
     ------
     InvalidInputError
         Non-finite or wrongly shaped vectors, non-positive ``tof`` or ``mu``, collinear
-        positions, a negative or infeasible ``revs``, an unknown ``branch``.
+        positions, a negative or infeasible ``revs``, an unknown ``branch`` or ``method``.
     LambertConvergenceError
         Izzo's iteration did not converge.
-
-    Notes
-    -----
-    The first call in a process triggers numba's JIT compilation of lamberthub (5 to 15 s,
-    see the module notes); later calls take about 0.2 ms.
 
     Examples
     --------
@@ -185,8 +212,8 @@ def lambert(
     """
     if branch not in ("low", "high"):
         raise InvalidInputError("branch", branch, "'low' or 'high'")
-    r1, r2, tof, mu, revs = _lambert_iv(r1, r2, tof, mu, revs)
-    return _izzo(r1, r2, tof, mu, revs, prograde, branch == "low")
+    r1, r2, tof, mu, revs = _lambert_iv(r1, r2, tof, mu, revs, method)
+    return _solve(r1, r2, tof, mu, revs, prograde, branch == "low", method)
 
 
 def lambert_all(
@@ -197,6 +224,7 @@ def lambert_all(
     max_revs: int,
     *,
     prograde: bool = True,
+    method: Method = "izzo2015",
 ) -> list[LambertBranch]:
     """Every solution of Lambert's problem with at most ``max_revs`` revolutions.
 
@@ -213,6 +241,8 @@ def lambert_all(
         are infeasible for ``tof`` are skipped.
     prograde : bool, optional
         Direction of motion, see :func:`lambert`.
+    method : {"izzo2015", "lamberthub"}, optional
+        Back-end, see :func:`lambert`.
 
     Returns
     -------
@@ -222,14 +252,19 @@ def lambert_all(
     """
     if isinstance(max_revs, bool) or not isinstance(max_revs, int | np.integer) or max_revs < 0:
         raise InvalidInputError("max_revs", max_revs, "a non-negative integer")
-    r1, r2, tof, mu, _ = _lambert_iv(r1, r2, tof, mu, 0)
-    out = [LambertBranch(0, None, *_izzo(r1, r2, tof, mu, 0, prograde, True))]
+    r1, r2, tof, mu, _ = _lambert_iv(r1, r2, tof, mu, 0, method)
+    if method == "izzo2015":
+        sols = _izzo_mod.izzo2015_all(r1, r2, tof, mu, int(max_revs), bool(prograde))
+        return [
+            LambertBranch(m, None if m == 0 else ("low" if low else "high"), np.array(v1), np.array(v2))
+            for m, low, v1, v2 in sols
+        ]
+    out = [LambertBranch(0, None, *_lamberthub(r1, r2, tof, mu, 0, prograde, True))]
     for m in range(1, int(max_revs) + 1):
         try:
             for name in ("low", "high"):
-                out.append(
-                    LambertBranch(m, name, *_izzo(r1, r2, tof, mu, m, prograde, name == "low"))
-                )
+                v1, v2 = _lamberthub(r1, r2, tof, mu, m, prograde, name == "low")
+                out.append(LambertBranch(m, name, v1, v2))
         except InvalidInputError:
             log.debug("lambert_all: no %d-revolution solution for tof = %g s", m, tof)
             break

@@ -98,6 +98,7 @@ def continuation(
         Step factor after a success (halved after a failure).
     record : callable, optional
         ``record(res, p) -> dict`` of extra history columns (e.g. objective, arc structure).
+        A result with a non-empty ``structure`` attribute gets a ``"structure"`` column anyway.
     callback : callable, optional
         ``callback(row) -> bool``; True stops the run (status USER_STOP).
     predictor : {"constant", "secant"}
@@ -123,6 +124,8 @@ def continuation(
         row = {"param": p, "step": h, "success": bool(r.success),
                "residual_norm": float(getattr(r, "residual_norm", float("nan"))),
                "nfev": int(getattr(r, "nfev", 0) or 0)}
+        if getattr(r, "structure", ""):
+            row["structure"] = r.structure  # e.g. ShootingFunction.solve results
         row.update(_extra(record, r, p))
         history.append(row)
         return r

@@ -33,13 +33,14 @@ import heyoka as hy
 import numpy as np
 
 from lawden.errors import InvalidInputError
-from lawden.pmp.model import Model
+from lawden.pmp.model import Model, _clamp_ab
 
 __all__ = ["Arc", "Flow", "FlowResult"]
 
 log = logging.getLogger(__name__)
 
 _TIME_LIMIT = hy.taylor_outcome.time_limit
+_NAN = float("nan")
 _CACHE: weakref.WeakKeyDictionary[Model, dict[tuple, Any]] = weakref.WeakKeyDictionary()
 
 
@@ -101,8 +102,9 @@ class FlowResult:
 
     @property
     def structure(self) -> str:
-        """Arc structure as a string, e.g. ``"101"`` (burn-coast-burn)."""
-        return "".join("1" if a.u > 0.5 else "0" for a in self.arcs)
+        """Arc structure as a string, e.g. ``"101"`` (burn-coast-burn); ``"s"`` marks an
+        arc on the smooth law (a smooth model, or the interior regime of a clamped law)."""
+        return "".join("s" if a.u != a.u else ("1" if a.u > 0.5 else "0") for a in self.arcs)
 
 
 class Flow:
@@ -158,13 +160,19 @@ class Flow:
         t_start = _time.perf_counter()
         m = self.model
         sys = m.ode_system()
-        npf = m.n_params + (2 if m.bang_bang else 0)
+        npf = m.n_params + (2 if m.bang_bang else 3 if m.clamped else 0)
         events = []
         if m.bang_bang:
             # Event g = S * par[np+1] + (1 - par[np+1]): par[np+1] = 1 enables
             # the switching event, 0 disables it (imposed structure, sampling).
             en = hy.par[m.n_params + 1]
             events = [hy.t_event(m.switching * en + (1.0 - en))]
+        elif m.clamped:
+            # Regime changes of clip(law, 0, 1): law = 0 (event 0) and law = 1 (event 1);
+            # par[np+2] enables them as above.
+            en = hy.par[m.n_params + 2]
+            law = m.throttle_law
+            events = [hy.t_event(law * en + (1.0 - en)), hy.t_event((law - 1.0) * en + (1.0 - en))]
         z0 = np.zeros(self._n2)
         z0[: m.n] = 1.0  # dummy non-singular state for construction
         kw = dict(tol=self.tol, compact_mode=cm, pars=np.zeros(npf))
@@ -190,7 +198,53 @@ class Flow:
         _ = m._cf_rhs, m._cf_H
         if m.bang_bang:
             _ = m._cf_S, m._cf_S_grad
+        if m.clamped:
+            _ = m._cf_law, m._cf_S_grad
         return _time.perf_counter() - t
+
+    # -- fast compiled helpers (no input checks; p is the user parameter vector) ----
+    def _pars(self, p: np.ndarray, u: float | None) -> np.ndarray:
+        m = self.model
+        if m.bang_bang:
+            out = np.empty(self._np + 1)
+            out[: self._np] = p
+            out[self._np] = 0.0 if u is None else u
+            return out
+        if m.clamped:
+            out = np.empty(self._np + 2)
+            out[: self._np] = p
+            out[self._np :] = _clamp_ab(u)
+            return out
+        return p
+
+    def _law(self, z: np.ndarray, p: np.ndarray) -> float:
+        cf = self.model._cf_law
+        return float(cf(z, pars=p[: cf.nparams])[0])
+
+    def _set_mode(self, ta: Any, u: float) -> None:
+        """Throttle (bang-bang) or regime code (clamped) into the integrator's parameters."""
+        if self.model.bang_bang:
+            ta.pars[self._np] = u
+        elif self.model.clamped:
+            a, b = _clamp_ab(u)
+            pars = ta.pars
+            pars[self._np] = a
+            pars[self._np + 1] = b
+
+    def _next_mode(self, u: float, event: int) -> float:
+        if self.model.bang_bang:
+            return 1.0 - u
+        # clamped: event 0 is law = 0 (coast <-> interior), event 1 is law = 1 (interior <-> full)
+        edge = float(event)
+        return _NAN if u == edge else edge
+
+    def _S(self, z: np.ndarray, p: np.ndarray) -> float:
+        cf = self.model._cf_S
+        return float(cf(z, pars=self._pars(p, 0.0)[: cf.nparams])[0])
+
+    def _f(self, z: np.ndarray, p: np.ndarray, u: float | None) -> np.ndarray:
+        cf = self.model._cf_rhs
+        return cf(z, pars=self._pars(p, u)[: cf.nparams])
 
     # -- input checks ----------------------------------------------------
     def _iv(self, t0: float, z0: Any, tf: float, params: Any) -> tuple[float, np.ndarray, float, np.ndarray]:
@@ -198,7 +252,7 @@ class Flow:
         tf = float(tf)
         if not (np.isfinite(t0) and np.isfinite(tf) and tf > t0):
             raise InvalidInputError("tf", tf, f"a finite final time > t0 = {t0}")
-        z0 = np.asarray(z0, dtype=float).reshape(-1)
+        z0 = np.ascontiguousarray(z0, dtype=float).reshape(-1)
         if z0.size != self._n2 or not np.all(np.isfinite(z0)):
             raise InvalidInputError("z0", z0, f"{self._n2} finite values (state, costate)")
         p = self.model.full_params(params)
@@ -207,10 +261,17 @@ class Flow:
         return t0, z0, tf, p[: self._np]
 
     def _u_initial(self, z0: np.ndarray, p: np.ndarray, u0: float | None) -> float:
-        if not self.model.bang_bang:
-            return float("nan")
+        m = self.model
+        if m.clamped:
+            if u0 is not None:
+                _clamp_ab(u0)  # validates the code
+                return float(u0)
+            law = self._law(z0, p)
+            return 0.0 if law <= 0.0 else (1.0 if law >= 1.0 else _NAN)
+        if not m.bang_bang:
+            return _NAN
         if u0 is None:
-            return 1.0 if float(self.model.switching_fn(z0, p)[0]) > 0.0 else 0.0
+            return 1.0 if self._S(z0, p) > 0.0 else 0.0
         u0 = float(u0)
         if u0 not in (0.0, 1.0):
             raise InvalidInputError("u0", u0, "0.0 (coast), 1.0 (burn) or None")
@@ -228,12 +289,16 @@ class Flow:
             pars[self._np] = u
             pars[self._np + 1] = 1.0 if events else 0.0
             ta.reset_cooldowns()
+        elif self.model.clamped:
+            pars[self._np : self._np + 2] = _clamp_ab(u)
+            pars[self._np + 2] = 1.0 if events else 0.0
+            ta.reset_cooldowns()
 
-    def _jump(self, z: np.ndarray, p: np.ndarray, u_minus: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _jump(self, z: np.ndarray, p: np.ndarray, u_minus: float, u_plus: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Saltation matrix at a switch and its parameter term; also f- - f+."""
         m = self.model
-        fm = m.rhs_fn(z, p, u_minus)
-        fp = m.rhs_fn(z, p, 1.0 - u_minus)
+        fm = self._f(z, p, u_minus)
+        fp = self._f(z, p, u_plus)
         _, dS, dSp = m.switching_grad_fn(z, p)
         den = float(dS @ fm)
         if den == 0.0 or not np.isfinite(den):
@@ -284,7 +349,7 @@ class Flow:
         var = self.stm
         ta = self._integrator(var)
         m = self.model
-        events = m.bang_bang and imposed is None
+        events = (m.bang_bang or m.clamped) and imposed is None
         self._reset(ta, var, t0, z0, p, u, events)
         n2 = self._n2
         u_first = u
@@ -314,19 +379,22 @@ class Flow:
                 if imposed is not None:
                     arc_psi.append(Psi.copy())
             t_now = ta.time
+            code = int(oc)
             if oc == _TIME_LIMIT:
                 arcs.append(Arc(t, t_now, u))
                 if imposed is None or k >= imposed.size:
                     break
                 # imposed switch k
+                u_new = 1.0 - u
                 z = ta.state[:n2].copy()
                 if var:
-                    fm = m.rhs_fn(z, p, u)
-                    fp = m.rhs_fn(z, p, 1.0 - u)
+                    fm = self._f(z, p, u)
+                    fp = self._f(z, p, u_new)
                     dts_cols.append(fm - fp)
                 switches.append(t_now)
                 k += 1
-            elif int(oc) == -1:  # terminal event 0: S = 0
+            elif code < 0:  # terminal event -1 - code: S = 0 (bang-bang), law = 0 or 1 (clamped)
+                u_new = self._next_mode(u, -1 - code)
                 arcs.append(Arc(t, t_now, u))
                 switches.append(t_now)
                 if len(switches) > self.max_switches:
@@ -335,7 +403,7 @@ class Flow:
                 if var:
                     z = ta.state[:n2].copy()
                     try:
-                        J, Jp, _ = self._jump(z, p, u)
+                        J, Jp, _ = self._jump(z, p, u, u_new)
                     except _TangentialSwitch as e:
                         success, message = False, f"tangential switch at t = {t_now} (dS.f = {e.args[0]})"
                         break
@@ -347,11 +415,24 @@ class Flow:
                 break
             if var:
                 ta.state[n2:] = self._var_init
-            u = 1.0 - u
-            ta.pars[self._np] = u
+            u = u_new
+            self._set_mode(ta, u)
             t = t_now
         zf = ta.state[:n2].copy()
-        u_last = arcs[-1].u if m.bang_bang else None
+        u_last = arcs[-1].u if (m.bang_bang or m.clamped) else None
+        if success and events and m.clamped:
+            law_f = self._law(zf, p)
+            lo, hi = (-np.inf, 0.0) if u_last == 0.0 else ((1.0, np.inf) if u_last == 1.0 else (0.0, 1.0))
+            if not (lo - 1e-6 <= law_f <= hi + 1e-6):
+                success = False
+                message = f"throttle law at tf = {law_f:.3e} disagrees with the last regime (u = {u_last}): a regime change was missed"
+        if success and events and m.bang_bang:
+            # guard against a missed root: S(tf) must have the sign of the last arc's throttle
+            S_f = self._S(zf, p)
+            if (S_f > 0.0) != (u_last > 0.5) and abs(S_f) > 1e-6 * max(1.0, abs(self._S(z0, p))):
+                success = False
+                message = (f"S(tf) = {S_f:.3e} disagrees with the last arc (u = {u_last}): a switch was "
+                           "missed (non-analytic switching function? see ModelBuilder.build(switching=))")
         res = FlowResult(
             zf=zf,
             arcs=arcs,
@@ -364,11 +445,11 @@ class Flow:
             message=message,
             structure_imposed=imposed is not None,
         )
-        res.dzf_dtf = m.rhs_fn(zf, p, u_last)
+        res.dzf_dtf = self._f(zf, p, u_last)
         if var:
             res.stm = Phi
             res.dzf_dp = D
-            res.dzf_dt0 = -Phi @ m.rhs_fn(z0, p, u_first if m.bang_bang else None)
+            res.dzf_dt0 = -Phi @ self._f(z0, p, u_first if m.bang_bang else None)
             if imposed is not None:
                 # dzf/dts_k = Phi(tf, ts_k) (f- - f+): suffix products of the arc STMs.
                 cols = np.zeros((n2, len(dts_cols)))
@@ -409,8 +490,7 @@ class Flow:
         for arc in res.arcs:
             inner = grid[(grid > arc.t_start) & (grid < arc.t_end)]
             g = np.concatenate(([arc.t_start], inner, [arc.t_end]))
-            if self.model.bang_bang:
-                ta.pars[self._np] = arc.u
+            self._set_mode(ta, arc.u)
             out = ta.propagate_grid(g)
             zs.append(np.asarray(out[-1])[:, : self._n2].copy())
             ts.append(g)

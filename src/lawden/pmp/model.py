@@ -76,7 +76,13 @@ class ModelBuilder:
         self.p = tuple(hy.par[i] for i in range(len(params)))
         self.u = hy.expression(_U_NAME)
 
-    def build(self, H: hy.expression, throttle_law: hy.expression | None = None) -> Model:
+    def build(
+        self,
+        H: hy.expression,
+        throttle_law: hy.expression | None = None,
+        switching: hy.expression | None = None,
+        clamp: bool = False,
+    ) -> Model:
         """Differentiate ``H`` into a :class:`Model`.
 
         Parameters
@@ -89,6 +95,23 @@ class ModelBuilder:
             regularization, e.g. an eps log-barrier, into ``H``): then by the envelope
             theorem the derived equations are the Pontryagin ones.  If omitted the model
             is bang-bang and ``H`` must be affine in ``u``.
+        switching : heyoka.expression, optional
+            Bang-bang only: an expression with the **same sign** as ``dH/du`` to use as
+            the switching function (events, jumps, sign checks) instead of ``dH/du``.
+            For a ``dH/du`` with a non-analytic point that a coast crosses (e.g. the 1-D
+            primer ``|lam_v|``, at ``lam_v = 0``), the Taylor polynomial of the event
+            function is wrong on the step containing it and a root can be missed; a
+            smooth equivalent (``a^2 lam_v^2 - lam_c^2`` for ``a |lam_v| + lam_c`` with
+            ``lam_c < 0``) avoids it.  The saltation matrix is unchanged since
+            ``grad(g S) = g grad(S)`` where ``S = 0``.
+        clamp : bool
+            With ``throttle_law``: the throttle is ``clip(law, 0, 1)``, integrated as three
+            explicit regimes (coast ``u = 0``, full ``u = 1``, interior ``u = law``)
+            switched by terminal events on ``law = 0`` and ``law = 1``, so that no Taylor
+            step straddles a kink of the clipped law (e.g. the eps-regularized
+            minimum-fuel law of low thrust).  The law must be the unconstrained
+            maximizer of ``H``; then ``clip(law, 0, 1)`` is the constrained one and the
+            state is continuous at regime changes (no STM jump).
         """
         n = len(self.x)
         npar = len(self.p)
@@ -101,12 +124,21 @@ class ModelBuilder:
             S = hy.diff(H, self.u)
             if _U_NAME in hy.get_variables(S):
                 raise InvalidInputError("H", H, "a Hamiltonian affine in the throttle u")
+            if switching is not None:
+                bad_s = set(hy.get_variables(switching)) - (allowed - {_U_NAME})
+                if bad_s:
+                    raise InvalidInputError("switching", switching, "an expression of x, lam and p")
+                S = switching
             Hs = H
         else:
             if _U_NAME in hy.get_variables(throttle_law):
                 raise InvalidInputError("throttle_law", throttle_law, "a law free of u")
+            if switching is not None:
+                raise InvalidInputError("switching", switching, "None for a smooth throttle law")
             Hs = hy.subs(H, {_U_NAME: throttle_law})
             S = None
+        if clamp and throttle_law is None:
+            raise InvalidInputError("clamp", clamp, "False without a throttle_law")
         dx = [hy.diff(Hs, lv) for lv in self.lam]  # x' = dH/dlam
         dlam = [-hy.diff(Hs, xv) for xv in self.x]  # lam' = -dH/dx
         rhs = dx + dlam
@@ -114,6 +146,10 @@ class ModelBuilder:
         if throttle_law is None:
             rhs_int = [hy.subs(e, {_U_NAME: u_par}) for e in rhs]
             H_int = hy.subs(H, {_U_NAME: u_par})
+        elif clamp:
+            # u = a + b law with (a, b) = (0, 0) coast, (1, 0) full, (0, 1) interior
+            H_int = hy.subs(H, {_U_NAME: hy.par[npar] + hy.par[npar + 1] * throttle_law})
+            rhs_int = [hy.diff(H_int, lv) for lv in self.lam] + [-hy.diff(H_int, xv) for xv in self.x]
         else:
             rhs_int = list(rhs)
             H_int = Hs
@@ -127,6 +163,7 @@ class ModelBuilder:
             switching=S,
             rhs=tuple(rhs),
             throttle_law=throttle_law,
+            clamped=bool(clamp),
             _vars=tuple(self.x) + tuple(self.lam),
             _rhs_int=tuple(rhs_int),
             _H_int=H_int,
@@ -146,11 +183,16 @@ class Model:
     hamiltonian : heyoka.expression
         H (with the throttle law substituted for a smooth model).
     switching : heyoka.expression or None
-        ``S = dH/du`` (bang-bang) or None (smooth).
+        ``S = dH/du`` (bang-bang; or the user's same-sign equivalent, see
+        :meth:`ModelBuilder.build`) or None (smooth).
     rhs : tuple of heyoka.expression
         The ``2 n`` right-hand sides ``(dH/dlam, -dH/dx)``; ``u`` appears as a
         symbol for a bang-bang model.
     throttle_law : heyoka.expression or None
+    clamped : bool
+        Throttle ``clip(throttle_law, 0, 1)`` in three regimes (see :meth:`ModelBuilder.build`).
+        Throttle codes ``u`` of the helpers and of :class:`~lawden.pmp.Arc`: 0.0 coast,
+        1.0 full, nan interior (the law).
     """
 
     name: str
@@ -162,6 +204,7 @@ class Model:
     switching: Any
     rhs: tuple[Any, ...]
     throttle_law: Any = None
+    clamped: bool = False
     _vars: tuple[Any, ...] = field(default=(), repr=False)
     _rhs_int: tuple[Any, ...] = field(default=(), repr=False)
     _H_int: Any = field(default=None, repr=False)
@@ -193,7 +236,14 @@ class Model:
             raise InvalidInputError("params", params, f"{self.n_params} values {self.param_names}")
         if self.bang_bang:
             return np.append(p, 0.0 if u is None else float(u))
+        if self.clamped:
+            return np.append(p, _clamp_ab(u))
         return p
+
+    @property
+    def _event_expr(self) -> Any:
+        """The expression whose gradient enters the STM jumps (S, or the clamped law)."""
+        return self.switching if self.bang_bang else (self.throttle_law if self.clamped else None)
 
     # -- compiled numeric helpers (hy.cfunc, compiled lazily, cached) ----------
     @functools.cached_property
@@ -213,9 +263,9 @@ class Model:
     @functools.cached_property
     def _cf_S_grad(self) -> Any:
         """S and its gradient w.r.t. z (2n) and the user params (np): 1 + 2n + np outputs."""
-        if self.switching is None:
+        S = self._event_expr
+        if S is None:
             return None
-        S = self.switching
         outs = [S] + [hy.diff(S, v) for v in self._vars]
         outs += [hy.diff(S, hy.par[i]) for i in range(self.n_params)]
         return hy.cfunc(outs, list(self._vars))
@@ -240,7 +290,17 @@ class Model:
             u0 = self._call(self._cf_H, z, params, 0.0)
             u1 = self._call(self._cf_H, z, params, 1.0)
             return np.where(S > 0, u1, u0)
+        if self.clamped and u is None:
+            return self._by_regime(self._cf_H, z, params)
         return self._call(self._cf_H, z, params, u)
+
+    def _by_regime(self, cf: Any, z: Any, params: Any) -> np.ndarray:
+        z = np.asarray(z, dtype=float)
+        law = self._call(self._cf_law, z, params, None)
+        out0 = self._call(cf, z, params, 0.0)
+        out1 = self._call(cf, z, params, 1.0)
+        outi = self._call(cf, z, params, float("nan"))
+        return np.where(law <= 0.0, out0, np.where(law >= 1.0, out1, outi))
 
     def switching_fn(self, z: Any, params: Any) -> np.ndarray:
         """S(z) (shape (1,) or (1, N)); raises for a smooth model."""
@@ -265,6 +325,13 @@ class Model:
         ``1.0`` where ``S > 0`` else ``0.0`` (bang-bang)."""
         if self.bang_bang:
             return np.where(self.switching_fn(z, params) > 0, 1.0, 0.0)
+        law = self._call(self._cf_law, z, params, None)
+        return np.clip(law, 0.0, 1.0) if self.clamped else law
+
+    def law_fn(self, z: Any, params: Any) -> np.ndarray:
+        """The (unclipped) throttle law at ``z``; raises for a bang-bang model."""
+        if self._cf_law is None:
+            raise InvalidInputError("model", self.name, "a model with a throttle law")
         return self._call(self._cf_law, z, params, None)
 
     def rhs_fn(self, z: Any, params: Any, u: float | None = None) -> np.ndarray:
@@ -275,4 +342,17 @@ class Model:
             f0 = self._call(self._cf_rhs, z, params, 0.0)
             f1 = self._call(self._cf_rhs, z, params, 1.0)
             return np.where(S > 0, f1, f0)
+        if self.clamped and u is None:
+            return self._by_regime(self._cf_rhs, z, params)
         return self._call(self._cf_rhs, z, params, u)
+
+
+def _clamp_ab(u: float | None) -> tuple[float, float]:
+    """(a, b) of the clamped throttle ``a + b law`` for a regime code (None/nan: interior)."""
+    if u is None or u != u:
+        return (0.0, 1.0)
+    if u == 0.0:
+        return (0.0, 0.0)
+    if u == 1.0:
+        return (1.0, 0.0)
+    raise InvalidInputError("u", u, "0.0 (coast), 1.0 (full) or nan (interior) for a clamped law")

@@ -106,7 +106,9 @@ def solve_shooting(
         Initial guess.
     jac : callable, True or None
         ``jac(y) -> J (m, n)``; True: ``fun`` returns ``(F, J)``; None: MINPACK's
-        forward differences.
+        forward differences.  With ``True`` every evaluation pays for a Jacobian
+        (an STM flow); a separate callable lets MINPACK (hybrj/lmder) ask for it only
+        when it needs one, which is usually several times cheaper.
     method : {"hybr", "lm"}
     xtol : float
         MINPACK relative tolerance on the unknowns.
@@ -272,6 +274,7 @@ class ShootingFunction:
         if len(self.pieces) != n_y:
             raise InvalidInputError("pieces", self.names, f"{n_y} residuals (one per unknown)")
         self.last: Any = None
+        self._plain: Any = None
 
     def initial_z(self, y: Any) -> tuple[np.ndarray, float]:
         """``(z0, tf)`` for the unknowns ``y``."""
@@ -280,7 +283,40 @@ class ShootingFunction:
         z0[self.unknowns] = y[: self.unknowns.size]
         return z0, (float(y[-1]) if self.free_tf else self.tf)
 
+    @property
+    def plain_flow(self) -> Any:
+        """A flow without STM sharing the compiled integrators' cache (for residual-only calls)."""
+        if self._plain is None:
+            from lawden.pmp.flow import Flow
+
+            f = self.flow
+            self._plain = Flow(f.model, f.tol, stm=False, compact_mode=f.compact_mode, max_switches=f.max_switches)
+        return self._plain
+
+    def residual(self, y: Any) -> np.ndarray:
+        """``F(y)`` from a plain flow (no STM), about 10x cheaper than :meth:`__call__`."""
+        z0, tf = self.initial_z(y)
+        r = self.plain_flow(self.t0, z0, tf, self.params)
+        self.last = r
+        return self._residual(r)
+
+    def _residual(self, r: Any) -> np.ndarray:
+        m = self.flow.model
+        F = np.empty(len(self.pieces))
+        for i, pc in enumerate(self.pieces):
+            if pc.kind == "z":
+                F[i] = (r.zf[pc.index] - pc.target) / pc.scale
+            else:
+                u = r.arcs[-1].u if m.bang_bang else None
+                F[i] = (float(m.hamiltonian_fn(r.zf, self.params, u)[0]) - pc.target) / pc.scale
+        return F
+
+    def jacobian(self, y: Any) -> np.ndarray:
+        """The exact ``J(y)`` (one STM flow)."""
+        return self(y)[1]
+
     def __call__(self, y: Any) -> tuple[np.ndarray, np.ndarray]:
+        """``(F, J)`` from one flow with STM."""
         z0, tf = self.initial_z(y)
         r = self.flow(self.t0, z0, tf, self.params)
         self.last = r
@@ -307,9 +343,13 @@ class ShootingFunction:
         return F, J
 
     def solve(self, y0: Any, **kwargs: Any) -> ShootingResult:
-        """:func:`solve_shooting` with the exact Jacobian; fills ``arcs`` and ``structure``."""
-        res = solve_shooting(self, y0, jac=True, **kwargs)
-        self(res.x)
+        """:func:`solve_shooting` with the exact Jacobian; fills ``arcs`` and ``structure``.
+
+        Residuals come from plain flows and the Jacobian from STM flows, so MINPACK pays for
+        an STM only when it asks for a Jacobian (``njev`` is usually much smaller than ``nfev``).
+        """
+        res = solve_shooting(self.residual, y0, jac=self.jacobian, **kwargs)
+        self.residual(res.x)
         res.arcs = list(self.last.arcs)
         res.structure = self.last.structure
         res.residual_names = self.names

@@ -10,7 +10,9 @@ heyoka's Taylor method) and checks
   imposed switch where ``S != 0``);
 * ``switching_signs`` (``kind="extremal"`` only): ``S > 0`` on burns,
   ``S < 0`` on coasts, and ``S = 0`` at each switch, i.e. the arcs are those
-  of the maximum principle, not imposed.
+  of the maximum principle, not imposed;
+* ``regimes`` (clamped law): the law is ``<= 0`` on coasts, ``>= 1`` on full
+  arcs and in ``[0, 1]`` on interior arcs.
 
 A ``"structure-constrained"`` solution skips the sign check; its optimality
 condition (stationarity in each free switching time) belongs to the caller,
@@ -117,8 +119,9 @@ def verify_flow(
     H_vals: list[np.ndarray] = []
     S_in: list[tuple[float, np.ndarray]] = []
     S_sw: list[float] = []
+    L_in: list[tuple[float, np.ndarray]] = []
     for i, arc in enumerate(arcs):
-        u = arc.u if model.bang_bang else None
+        u = arc.u if (model.bang_bang or model.clamped) else None
         if arc.t_end > arc.t_start:
             sol = solve_ivp(lambda _t, y, u=u: model.rhs_fn(y, p, u), (arc.t_start, arc.t_end), z,
                             method="DOP853", rtol=1e-13, atol=1e-13, dense_output=True)
@@ -129,6 +132,8 @@ def verify_flow(
             H_vals.append(np.ravel(model.hamiltonian_fn(Z, p, u)))
             if model.bang_bang:
                 S_in.append((arc.u, np.ravel(model.switching_fn(Z[:, 1:-1], p))))
+            elif model.clamped:
+                L_in.append((arc.u, np.ravel(model.law_fn(Z, p))))
             z = sol.y[:, -1]
         if model.bang_bang and i < len(arcs) - 1:
             S_sw.append(float(model.switching_fn(z, p)[0]))
@@ -155,6 +160,18 @@ def verify_flow(
             if wrong.size:
                 worst = max(worst, float(np.max(wrong)))
         checks["switching_signs"] = (max(worst, 0.0), tol_s, worst <= tol_s)
+    if model.clamped:
+        # regimes of clip(law, 0, 1): law <= 0 on coasts, >= 1 on full arcs, in [0, 1] inside
+        tol_l = s_tol if s_tol is not None else np.sqrt(rtol)
+        worst = 0.0
+        for u, law in L_in:
+            if u == 0.0:
+                worst = max(worst, float(np.max(law)))
+            elif u == 1.0:
+                worst = max(worst, float(np.max(1.0 - law)))
+            else:
+                worst = max(worst, float(np.max(-law)), float(np.max(law - 1.0)))
+        checks["regimes"] = (max(worst, 0.0), tol_l, worst <= tol_l)
     if extra_checks:
         checks.update(extra_checks)
     ok = all(c[2] for c in checks.values())

@@ -13,7 +13,9 @@ next case of the chain receives; it must be picklable.  An exception raised by a
 runner marks that case failed; the study goes on.
 
 Each runner declares ``parameters``: input name -> SI unit, so that a study can
-check and convert the units its parameters are written in.
+check and convert the units its parameters are written in, and may declare
+``figures`` (the names it returns), so that a study naming an unknown figure is
+refused when it is read.
 """
 
 from __future__ import annotations
@@ -24,6 +26,8 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
 
 from lawden.constants import G0_STANDARD, MU_EARTH_CERF, R_EARTH_CERF
 from lawden.errors import InvalidInputError
@@ -63,6 +67,8 @@ class ImpulsiveTransferRunner:
 
     mu: float = MU_EARTH_CERF
     r_earth: float = R_EARTH_CERF
+    figures: tuple[str, ...] = ("dv_total_m_s", "dv1_m_s", "dv2_m_s", "split_deg", "tof_s", "final_mass_kg",
+                                "propellant_kg", "iterations")
     parameters: Mapping[str, str] = field(
         default_factory=lambda: {"m0": "kg", "isp": "s", "altitude1": "m", "altitude2": "m", "dinc": "rad"}
     )
@@ -99,6 +105,67 @@ def ascent_solver_available() -> bool:
     return True
 
 
+@dataclass(frozen=True)
+class ChainState:
+    """Warm state of the upper-stage runner: the last two solved cases of a chain.
+
+    Attributes
+    ----------
+    last, prev : ShootingSolution or None
+        Shooting solutions of the last and the one-before-last solved cases.
+    last_params, prev_params : tuple of (name, value) or None
+        Their SI inputs (sorted items), to recognize equal steps along the chain.
+    """
+
+    last: Any
+    last_params: tuple
+    prev: Any = None
+    prev_params: tuple | None = None
+
+    def then(self, sol: Any, params: Mapping[str, float]) -> ChainState:
+        """The state after solving ``params`` with ``sol``."""
+        return ChainState(sol, tuple(sorted(params.items())), self.last, self.last_params)
+
+    def secant_applies(self, params: Mapping[str, float]) -> bool:
+        """True when ``params`` continues the last step (same increment of every input)."""
+        if self.prev is None:
+            return False
+        a, b = dict(self.prev_params), dict(self.last_params)
+        if set(a) != set(params) or set(b) != set(params):
+            return False
+        for k, x in params.items():
+            d1, d2 = b[k] - a[k], x - b[k]
+            if not math.isclose(d1, d2, rel_tol=1e-9, abs_tol=1e-12 * max(abs(x), 1.0)):
+                return False
+        return True
+
+
+def _secant_guess(last: Any, prev: Any) -> Any:
+    """Linear extrapolation of costate and switching times from two neighbours (SI, then scaled).
+
+    A first-order predictor of the continuation along the chain (Allgower & Georg 1990, §2.2:
+    secant predictor); the Newton corrector (``resolve``) then starts closer to the solution.
+    ``last`` is returned unchanged when the two arc structures differ.
+    """
+    from dataclasses import replace
+
+    from lawden.ascent.shooting import Structure
+
+    try:
+        s1, s2 = last.structure, prev.structure
+        if s1.u0 != s2.u0 or s1.ts.shape != s2.ts.shape:
+            return last
+    except AttributeError:  # not shooting solutions: no prediction
+        return last
+    p = 2.0 * last.scaled.costate_to_si(last.p0) - prev.scaled.costate_to_si(prev.p0)
+    ts = 2.0 * s1.ts * last.scaled.tau - s2.ts * prev.scaled.tau  # [s]
+    tf = 2.0 * s1.tf * last.scaled.tau - s2.tf * prev.scaled.tau
+    if ts.size and (np.any(np.diff(ts) <= 0) or ts[0] <= 0 or ts[-1] >= tf):
+        return last
+    tau = last.scaled.tau
+    return replace(last, p0=last.scaled.costate_from_si(p), structure=Structure(s1.u0, ts / tau, tf / tau))
+
+
 #: keywords of ``lawden.ascent.solve.solve`` that receive a warm state, first match wins
 WARM_KEYWORDS = ("warm_start", "warm", "guess")
 
@@ -114,19 +181,21 @@ class UpperStageRunner:
     Figures: ``final_mass_kg``, ``final_time_s``, ``propellant_kg``, ``nfev``,
     ``nflows``, ``residual_norm``, ``continued`` (1 when solved by the warm resolve).
 
-    Warm start (the warm state is the previous solved case's shooting solution):
+    Warm start (the warm state is a :class:`ChainState`: the shooting solutions of the
+    last two solved cases of the chain):
 
-    * if ``solve`` accepts one of :data:`WARM_KEYWORDS`, the warm state goes to it;
-    * else, for a fixed final time, :func:`lawden.ascent.shooting.resolve` (Newton from
-      the neighbour's costate and switching times) and
-      :func:`lawden.ascent.verify.verify_solution`; a case that does not converge or
-      verify this way is solved cold (figure ``continued`` = 0);
-    * else (final time ``"optimal"``, which needs the final-time continuation inside
-      ``solve``) every case is solved cold.
+    ``solve(problem, route, warm_start=...)`` receives the secant prediction of costate
+    and switching times (:func:`_secant_guess`) when the chain goes on with the same
+    step, else the last solution.  ``solve`` shoots from it and verifies; if that fails
+    it solves from scratch.  Figure ``continued`` is 1 when the warm start was used
+    (the result's route is ``"warm-start"``).  A ``solve`` without a warm keyword
+    (:data:`WARM_KEYWORDS`) means cold solves.
     """
 
     route: str = "auto"
     warm: bool = True
+    figures: tuple[str, ...] = ("final_mass_kg", "final_time_s", "propellant_kg", "nfev", "nflows",
+                                "residual_norm", "continued")
     parameters: Mapping[str, str] = field(
         default_factory=lambda: {
             "m0": "kg", "thrust": "N", "isp": "s", "ignition_altitude": "m", "ignition_speed": "m/s",
@@ -155,20 +224,19 @@ class UpperStageRunner:
         from lawden.ascent.solve import solve  # raises ImportError until the solver exists
 
         problem = self.problem(params)
-        if self.warm and warm is not None:
+        if self.warm and isinstance(warm, ChainState):
             accepted = [k for k in WARM_KEYWORDS if k in inspect.signature(solve).parameters]
             if accepted:
-                return self._figures(problem, solve(problem, route=self.route, **{accepted[0]: warm}), False)
-            if problem.final_time != "optimal":
-                out = self._resolve(problem, warm)
-                if out is not None:
-                    return out
-            else:
-                log.info("solve() takes no warm state and the final time is optimal: solving cold")
-        return self._figures(problem, solve(problem, route=self.route), False)
+                start = warm.last
+                if warm.secant_applies(params):
+                    start = _secant_guess(warm.last, warm.prev)
+                res = solve(problem, route=self.route, **{accepted[0]: start})
+                return self._figures(problem, res, params, warm)
+            log.info("lawden.ascent.solve.solve takes none of %s: solving cold", WARM_KEYWORDS)
+        return self._figures(problem, solve(problem, route=self.route), params, None)
 
     @staticmethod
-    def _figures(problem, res, continued: bool) -> tuple[dict[str, Any], Any]:
+    def _figures(problem, res, params, state: ChainState | None) -> tuple[dict[str, Any], Any]:
         mf = float(getattr(res, "final_mass_kg", math.nan))
         figures = {
             "success": bool(res.success),
@@ -179,54 +247,17 @@ class UpperStageRunner:
             "nfev": int(getattr(res, "nfev", 0)),
             "nflows": int(getattr(res, "nflows", 0)),
             "residual_norm": float(getattr(res, "residual_norm", math.nan)),
-            "continued": int(continued),
+            "continued": int(getattr(res, "route", "") == "warm-start"),
         }
         warm_out = None
         if res.success:
-            for name in ("warm_start", "solution"):
-                warm_out = getattr(res, name, None)
-                if warm_out is not None:
-                    break
+            sol = getattr(res, "warm_start", None)
+            if sol is None:
+                sol = getattr(res, "solution", None)
+            if sol is not None:
+                key = tuple(sorted(params.items()))
+                warm_out = ChainState(sol, key) if state is None else state.then(sol, params)
         return figures, warm_out
-
-    def _resolve(self, problem, warm: Any) -> tuple[dict[str, Any], Any] | None:
-        """Fixed final time: Newton from the neighbour's shooting solution, kept only if verified.
-
-        Same problem as the cold solve (fixed t_f, same structure), so the same extremal;
-        ``None`` (then a cold solve) if the warm state is not a shooting solution, the
-        shooting does not converge, or the verification rejects it.
-        """
-        from lawden.ascent.shooting import ShootingSolution, resolve
-        from lawden.ascent.verify import verify_solution
-
-        if not isinstance(warm, ShootingSolution):
-            return None
-        try:
-            sol = resolve(warm, problem, final_time=float(problem.final_time))
-            if not sol.success:
-                log.info("warm resolve did not converge (%s): solving cold", sol.message)
-                return None
-            rep = verify_solution(sol, problem)
-        except Exception as exc:  # noqa: BLE001 - a failed continuation step falls back to a cold solve
-            log.info("warm resolve failed (%s): solving cold", exc)
-            return None
-        if not rep.ok:
-            log.info("warm resolve rejected by verification (%s): solving cold", rep.message)
-            return None
-        s = sol.scaled
-        mf = float(sol.zf[4] * s.M)  # scaled mass times the mass unit
-        figures = {
-            "success": True,
-            "message": f"{rep.kind} verified (warm resolve)",
-            "final_mass_kg": mf,
-            "final_time_s": float(sol.structure.tf * s.tau),
-            "propellant_kg": problem.vehicle.m0 - mf,
-            "nfev": int(sol.nfev),
-            "nflows": int(sol.nflows),
-            "residual_norm": float(sol.residual_norm),
-            "continued": 1,
-        }
-        return figures, sol
 
 
 #: application name -> runner factory (keyword options of the ``[runner]`` table)
@@ -240,5 +271,5 @@ def runner_for(application: str, **options: Any) -> CaseRunner:
     return RUNNERS[application](**options)
 
 
-__all__ = ["CaseRunner", "ImpulsiveTransferRunner", "UpperStageRunner", "RUNNERS", "runner_for",
+__all__ = ["CaseRunner", "ImpulsiveTransferRunner", "UpperStageRunner", "ChainState", "RUNNERS", "runner_for",
            "ascent_solver_available"]

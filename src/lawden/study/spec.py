@@ -224,13 +224,12 @@ def study_from_table(doc: Mapping[str, Any], source: str = "<inline>", base_dir:
     application = s.string("application", choices=tuple(RUNNERS))
     options: dict[str, Any] = {}
     if root.has("runner"):
-        rt = root.table("runner")
+        root.table("runner")  # checks it is a table
         options = dict(doc["runner"])
         try:
             runner = RUNNERS[application](**options)
         except TypeError as exc:
             raise CaseFileError(source, "runner", options, f"options of the {application} runner ({exc})") from None
-        del rt
     else:
         runner = RUNNERS[application]()
     units = dict(runner.parameters)
@@ -271,6 +270,10 @@ def study_from_table(doc: Mapping[str, Any], source: str = "<inline>", base_dir:
     figures = _string_list(s, "figures")
     if not figures:
         raise CaseFileError(source, "study.figures", list(figures), "a non-empty list of figure names")
+    known = getattr(runner, "figures", None)
+    for f in figures:
+        if known is not None and f not in known:
+            raise CaseFileError(source, "study.figures", f, f"a figure of the {application} runner: " + ", ".join(known))
     return Study(
         name=s.string("name", default=Path(source).stem),
         application=application,

@@ -1,0 +1,499 @@
+"""Orbit-element targets in 2-D: free injection point with transversality (Cerf 2012 eq. 15, 73).
+
+The thesis injects at the *perigee* of the target orbit, ``(r_f, v_f, gamma_f = 0)`` with
+the downrange free (eq. 72), and remarks (§2.3.1, eq. 15, and eq. 73) that the general
+condition is a set of conditions on the target orbit only, the injection point being free.
+Here the target orbit in the flight plane is given by its semi-major axis ``a``, its
+eccentricity ``ecc`` and (for ``ecc > 0``) its argument of perigee ``argp`` (measured, like
+the polar angle ``phi``, from the ignition reference direction).  The three final
+conditions (scaled units, mu = 1)::
+
+    psi_1 = v^2 / 2 - mu / r + mu / (2 a)           # energy
+    psi_2 = e_x - ecc cos(argp)                       # eccentricity vector
+    psi_3 = e_y - ecc sin(argp)
+
+with ``e = ((v^2 - mu/r) r_vec - (r_vec . v_vec) v_vec) / mu``, are smooth also for the
+circular target (``ecc = 0``: ``e_x = e_y = 0``).  They leave a one-dimensional manifold of
+admissible final states (r, phi, v, gamma): the target orbit itself, whose tangent is the
+Keplerian vector field ``f_K`` (a coast preserves energy and eccentricity vector).  The
+transversality condition ``lam_x(tf) = nu . dpsi/dx`` (lam_m(tf) = 1 for the maximum of
+``m(tf)``) is therefore the single scalar condition::
+
+    lam_x(tf) . f_K(x(tf)) = H_0(tf) = 0,
+
+the coast part of the Hamiltonian at the final time.  It replaces ``gamma_f = 0`` and
+``lam_phi(tf) = 0`` of the perigee-injection formulation: the injection true anomaly is
+optimized, not swept.  For a circular target ``H_0 = lam_phi v / r`` at injection, so the
+formulation reduces to the perigee one (the test checks it numerically).
+
+Shooting unknowns ``y = (lam0 (5), ts (k)[, tf])``, residuals
+``(psi (3), H_0(tf), lam_m(tf) - 1, S(ts_j) (k)[, H(tf)])``, exact Jacobian from the
+engine's STMs (:class:`lawden.pmp.Flow`).  The comparison formulation ``mode="injection"``
+injects at a given true anomaly ``nu_f`` of the target (4 conditions on r, phi, v, gamma,
+``lam_phi`` free): maximizing its final mass over ``nu_f`` must give the element optimum.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import heyoka as hy
+import numpy as np
+
+from lawden.ascent.shooting import N, Scaled, ShootingSolution, Structure, polar_flow
+from lawden.errors import InvalidInputError, check_finite, check_positive
+from lawden.results import Result, Status
+
+log = logging.getLogger(__name__)
+
+__all__ = [
+    "OrbitElementsTarget",
+    "ElementShooting",
+    "ElementTargetResult",
+    "elements_of_state",
+    "solve_element_target",
+    "solve_injection",
+    "verify_element_solution",
+]
+
+
+@dataclass(frozen=True)
+class OrbitElementsTarget:
+    """A target orbit in the flight plane (SI).
+
+    Parameters
+    ----------
+    a : float
+        Semi-major axis [m].
+    ecc : float
+        Eccentricity, ``0 <= ecc < 1``.
+    argp : float
+        Argument of perigee [rad], from the reference direction of the polar angle ``phi``
+        (ignored when ``ecc == 0``).
+    """
+
+    a: float
+    ecc: float = 0.0
+    argp: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_positive("a", self.a, "m")
+        check_finite("argp", self.argp, "rad")
+        if not 0.0 <= self.ecc < 1.0:
+            raise InvalidInputError("ecc", self.ecc, "an eccentricity in [0, 1)")
+
+    @classmethod
+    def circular(cls, altitude: float, r_earth: float | None = None) -> OrbitElementsTarget:
+        """Circular orbit at ``altitude`` [m] above ``r_earth`` (default 6378.137 km)."""
+        from lawden.constants import R_EARTH_CERF
+
+        check_positive("altitude", altitude, "m")
+        return cls(a=(R_EARTH_CERF if r_earth is None else r_earth) + altitude)
+
+    @classmethod
+    def perigee_apogee(cls, perigee_altitude: float, apogee_altitude: float, argp_deg: float,
+                       r_earth: float | None = None) -> OrbitElementsTarget:
+        """Ellipse from its perigee and apogee altitudes [m] and its perigee argument [deg]."""
+        from lawden.constants import R_EARTH_CERF
+
+        re = R_EARTH_CERF if r_earth is None else r_earth
+        check_positive("perigee_altitude", perigee_altitude, "m")
+        if apogee_altitude < perigee_altitude:
+            raise InvalidInputError("apogee_altitude", apogee_altitude, f">= perigee_altitude = {perigee_altitude} m")
+        rp, ra = re + perigee_altitude, re + apogee_altitude
+        return cls(a=0.5 * (rp + ra), ecc=(ra - rp) / (ra + rp), argp=math.radians(argp_deg))
+
+    @property
+    def perigee_radius(self) -> float:
+        return self.a * (1.0 - self.ecc)
+
+    @property
+    def apogee_radius(self) -> float:
+        return self.a * (1.0 + self.ecc)
+
+    def polar_state(self, nu: float, mu: float) -> np.ndarray:
+        """``(r [m], phi [rad], v [m/s], gamma [rad])`` at true anomaly ``nu`` [rad] (phi = argp + nu)."""
+        p = self.a * (1.0 - self.ecc**2)
+        r = p / (1.0 + self.ecc * math.cos(nu))
+        v = math.sqrt(mu * (2.0 / r - 1.0 / self.a))
+        gam = math.atan2(self.ecc * math.sin(nu), 1.0 + self.ecc * math.cos(nu))
+        return np.array([r, self.argp + nu, v, gam])
+
+
+@functools.cache
+def _psi_cfunc():
+    """cfunc: (r, phi, v, gamma; mu, a, ex_t, ey_t) -> psi (3) and d psi / d(r, phi, v, gamma) (3 x 4)."""
+    r, phi, v, gam = hy.make_vars("r", "phi", "v", "gamma")
+    mu, a, ext, eyt = hy.par[0], hy.par[1], hy.par[2], hy.par[3]
+    th = phi + math.pi / 2 - gam  # velocity direction (counter-clockwise motion)
+    rx, ry = r * hy.cos(phi), r * hy.sin(phi)
+    vx, vy = v * hy.cos(th), v * hy.sin(th)
+    rv = r * v * hy.sin(gam)
+    c = v**2 - mu / r
+    ex = (c * rx - rv * vx) / mu
+    ey = (c * ry - rv * vy) / mu
+    psi = [v**2 / 2 - mu / r + mu / (2 * a), ex - ext, ey - eyt]
+    ins = [r, phi, v, gam]
+    jac = [hy.diff(p, x) for p in psi for x in ins]
+    return hy.cfunc(psi + jac, ins)
+
+
+def _psi(x4: np.ndarray, prm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    out = _psi_cfunc()(np.asarray(x4, float), pars=np.asarray(prm, float))
+    return out[:3], out[3:].reshape(3, 4)
+
+
+def elements_of_state(x4: np.ndarray, mu: float) -> dict[str, float]:
+    """Planar elements of ``(r [m], phi [rad], v [m/s], gamma [rad])``: a [m], ecc, argp [rad], nu [rad]."""
+    r, phi, v, gam = map(float, x4[:4])
+    th = phi + math.pi / 2 - gam
+    rvec = r * np.array([math.cos(phi), math.sin(phi)])
+    vvec = v * np.array([math.cos(th), math.sin(th)])
+    e = ((v**2 - mu / r) * rvec - (rvec @ vvec) * vvec) / mu
+    ecc = float(np.hypot(*e))
+    a = 1.0 / (2.0 / r - v**2 / mu)
+    argp = math.atan2(e[1], e[0]) if ecc > 0 else 0.0
+    return {"a": a, "ecc": ecc, "argp": argp, "nu": (phi - argp + math.pi) % (2 * math.pi) - math.pi}
+
+
+class ElementShooting:
+    """Shooting function to an orbit-element target (``mode="elements"``) or to a fixed
+    injection point of it (``mode="injection"``, true anomaly ``nu_f``).
+
+    Parameters
+    ----------
+    scaled : Scaled
+        The problem in internal units (:class:`lawden.ascent.shooting.Scaled`).
+    target : OrbitElementsTarget
+        SI target orbit.
+    u0 : float
+        First-arc throttle.
+    nswitch : int
+        Number of switching times.
+    tf : float or None
+        Scaled final time, ``None`` = free (``H(tf) = 0``).
+    mode : {"elements", "injection"}
+    nu_f : float
+        Injection true anomaly [rad] (mode "injection"); ``phi_f = argp + nu_f``, unwrapped.
+    """
+
+    def __init__(self, scaled: Scaled, target: OrbitElementsTarget, u0: float, nswitch: int,
+                 tf: float | None, mode: str = "elements", nu_f: float | None = None, tol: float = 1e-13) -> None:
+        if mode not in ("elements", "injection"):
+            raise InvalidInputError("mode", mode, '"elements" or "injection"')
+        if mode == "injection" and nu_f is None:
+            raise InvalidInputError("nu_f", nu_f, "an injection true anomaly [rad] in mode 'injection'")
+        self.s, self.target, self.u0, self.k, self.tf_fixed, self.mode = scaled, target, float(u0), int(nswitch), tf, mode
+        self.flow = polar_flow(tol)
+        self.model = self.flow.model
+        self.nflows = 0
+        L = scaled.L
+        # psi parameters, scaled (mu = 1)
+        self.psi_prm = np.array([1.0, target.a / L, target.ecc * math.cos(target.argp),
+                                 target.ecc * math.sin(target.argp)])
+        if mode == "injection":
+            mu_si = L**3 / scaled.tau**2
+            xs = target.polar_state(float(nu_f), mu_si)
+            self.x_inj = np.array([xs[0] / L, xs[1], xs[2] / scaled.V, xs[3]])
+        self.nu_f = nu_f
+
+    @property
+    def free_tf(self) -> bool:
+        return self.tf_fixed is None
+
+    def split(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+        tf = float(y[N + self.k]) if self.free_tf else float(self.tf_fixed)
+        return y[:N], y[N:N + self.k], tf
+
+    def pack(self, p0: np.ndarray, ts: np.ndarray, tf: float) -> np.ndarray:
+        y = np.concatenate([p0, ts])
+        return np.append(y, tf) if self.free_tf else y
+
+    def __call__(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Residual F (m,) and exact Jacobian J (m, m)."""
+        y = np.asarray(y, float)
+        p0, ts, tf = self.split(y)
+        m = N + self.k + (1 if self.free_tf else 0)
+        bad = (not np.all(np.isfinite(y)) or tf <= 0
+               or (ts.size and (np.any(np.diff(ts) <= 0) or ts[0] <= 0 or ts[-1] >= tf)))
+        if bad:
+            return np.full(m, 1e3), np.eye(m)
+        z0 = np.concatenate([self.s.x0, p0])
+        prm = self.s.params
+        try:
+            res = self.flow.with_structure(0.0, z0, ts, tf, prm, self.u0)
+        except Exception:  # tangential switch or integration failure: reject the point
+            return np.full(m, 1e3), np.eye(m)
+        self.nflows += 1
+        if not res.success:
+            return np.full(m, 1e3), np.eye(m)
+        zf = res.zf
+        F, J = np.zeros(m), np.zeros((m, m))
+        dz = np.zeros((2 * N, m))
+        dz[:, :N] = res.stm[:, N:]
+        dz[:, N:N + self.k] = res.dzf_dts
+        if self.free_tf:
+            dz[:, -1] = res.dzf_dtf
+        if self.mode == "elements":
+            psi, G = _psi(zf[:4], self.psi_prm)
+            F[:3] = psi
+            J[:3] = G @ dz[:4]
+            # transversality (eq. 15 with the orbit manifold): lam_x . f_K = H_0(tf) = 0
+            f0 = self.model.rhs_fn(zf, prm, 0.0)
+            F[3] = float(self.model.hamiltonian_fn(zf, prm, 0.0)[0])
+            J[3] = np.concatenate([-f0[N:], f0[:N]]) @ dz
+        else:
+            F[:4] = zf[:4] - self.x_inj
+            J[:4] = dz[:4]
+        F[4] = zf[N + 4] - 1.0
+        J[4] = dz[N + 4]
+        for j in range(self.k):
+            pr = self.flow.with_structure(0.0, z0, ts[:j], ts[j], prm, self.u0)
+            self.nflows += 1
+            S, dS, _ = self.model.switching_grad_fn(pr.zf, prm)
+            F[5 + j] = S
+            J[5 + j, :N] = dS @ pr.stm[:, N:]
+            if j:
+                J[5 + j, N:N + j] = dS @ pr.dzf_dts
+            J[5 + j, N + j] = dS @ pr.dzf_dtf
+        if self.free_tf:
+            u_last = res.arcs[-1].u
+            f = self.model.rhs_fn(zf, prm, u_last)
+            F[-1] = float(self.model.hamiltonian_fn(zf, prm, u_last)[0])
+            J[-1] = np.concatenate([-f[N:], f[:N]]) @ dz
+        return F, J
+
+    def solve(self, y0: np.ndarray, maxfev: int = 200) -> ShootingSolution:
+        from lawden.pmp import solve_shooting
+
+        sr = solve_shooting(self, np.asarray(y0, float), jac=True, method="hybr", xtol=1e-12, maxfev=maxfev,
+                            ftol=1e-8)
+        F = np.asarray(sr.fun, float)
+        p0, ts, tf = self.split(sr.x)
+        rn = float(np.linalg.norm(F))
+        ok = bool(sr.success and np.all(np.isfinite(F)) and rn < 1e-8)
+        zf = np.full(2 * N, np.nan)
+        if ok:
+            zf = self.flow.with_structure(0.0, np.concatenate([self.s.x0, p0]), ts, tf, self.s.params, self.u0).zf
+        return ShootingSolution(
+            success=ok, message=f"converged: |F| = {rn:.2e}" if ok else sr.message, p0=p0.copy(),
+            structure=Structure(self.u0, ts.copy(), tf), free_tf=self.free_tf, fun=F, residual_norm=rn,
+            nfev=sr.nfev, njev=sr.njev, nflows=self.nflows, zf=zf, scaled=self.s,
+            extra={"mode": self.mode, "nu_f": self.nu_f},
+        )
+
+
+@dataclass
+class ElementTargetResult(Result):
+    """Result of :func:`solve_element_target` (SI).
+
+    Attributes
+    ----------
+    final_mass_kg, final_time_s : float
+    hamiltonian_kgps : float
+        H [kg/s] (= d m_f / d t_f).
+    injection : dict
+        Final a [m], ecc, argp [deg], true anomaly at injection [deg], polar angle [deg].
+    arcs : list of dict
+        ``{"kind", "start_s", "end_s"}``.
+    costate0_si : list of float
+        (p_r [kg/m], p_phi [kg/rad], p_v [kg/(m/s)], p_gamma [kg/rad], p_m).
+    verification : dict
+        ``{name: [value, tol, ok]}`` of :func:`verify_element_solution`.
+    solution : ShootingSolution
+        Scaled solution (usable with :mod:`lawden.ascent.verify` sampling helpers).
+    """
+
+    final_mass_kg: float = float("nan")
+    final_time_s: float = float("nan")
+    hamiltonian_kgps: float = float("nan")
+    injection: dict[str, float] = field(default_factory=dict)
+    arcs: list[dict[str, Any]] = field(default_factory=list)
+    costate0_si: list[float] = field(default_factory=list)
+    verification: dict[str, Any] = field(default_factory=dict)
+    solution: Any = None
+
+    def summary_rows(self) -> list[tuple[str, str]]:
+        return [("final mass", f"{self.final_mass_kg:.3f} kg"), ("final time", f"{self.final_time_s:.2f} s"),
+                ("H", f"{self.hamiltonian_kgps:.5f} kg/s"),
+                ("injection true anomaly", f"{self.injection.get('nu_deg', float('nan')):.3f} deg")]
+
+
+def verify_element_solution(sol: ShootingSolution, target: OrbitElementsTarget,
+                            kind: str = "extremal") -> tuple[bool, dict[str, tuple[float, float, bool]], np.ndarray]:
+    """Re-propagate with DOP853 (engine :func:`lawden.pmp.verify_flow`) and check the target elements.
+
+    Checks: the final state of the second integrator against the shooting one, H constant, the
+    switching signs agree with the arcs (extremal), and the re-propagated final orbit has the
+    target semi-major axis (1 m), eccentricity vector (1e-9) and the transversality
+    ``H_0(tf) = 0`` (1e-6 kg/s).  Returns ``(ok, checks, zf_dop853)``.
+    """
+    from lawden.pmp import Arc, verify_flow
+
+    s, st = sol.scaled, sol.structure
+    model = polar_flow().model
+    arcs = [Arc(a, b, u) for a, b, u in st.arcs]
+    rep = verify_flow(model, 0.0, sol.z0, st.tf, s.params, arcs, sol.zf, rtol=1e-9, kind=kind)
+    checks = {k: (float(v), float(t), bool(o)) for k, (v, t, o) in rep.checks.items()}
+    zf = rep.zf
+    mu = s.L**3 / s.tau**2
+    xsi = np.array([zf[0] * s.L, zf[1], zf[2] * s.V, zf[3]])
+    el = elements_of_state(xsi, mu)
+    da = abs(el["a"] - target.a)
+    e_t = target.ecc * np.array([math.cos(target.argp), math.sin(target.argp)])
+    e_f = el["ecc"] * np.array([math.cos(el["argp"]), math.sin(el["argp"])])
+    de = float(np.linalg.norm(e_f - e_t))
+    checks["target_a_m"] = (da, 1.0, da <= 1.0)
+    checks["target_ecc_vector"] = (de, 1e-9, de <= 1e-9)
+    H0 = abs(float(model.hamiltonian_fn(zf, s.params, 0.0)[0])) * s.M / s.tau
+    checks["transversality_H0_kgps"] = (H0, 1e-6, H0 <= 1e-6)
+    dm = abs(zf[4] - sol.zf[4]) * s.M
+    checks["repropagation_mass_kg"] = (dm, 1e-6, dm <= 1e-6)
+    if sol.free_tf:
+        u_last = st.arcs[-1][2]
+        Hf = abs(float(model.hamiltonian_fn(zf, s.params, u_last)[0])) * s.M / s.tau
+        checks["free_time_H_kgps"] = (Hf, 1e-6, Hf <= 1e-6)
+    return all(c[2] for c in checks.values()), checks, zf
+
+
+def _to_result(sol: ShootingSolution, target: OrbitElementsTarget, t_hist: list[dict[str, Any]]) -> ElementTargetResult:
+    s, st = sol.scaled, sol.structure
+    res = ElementTargetResult(nfev=sol.nfev, njev=sol.njev, nflows=sol.nflows, residual_norm=sol.residual_norm,
+                              history=t_hist)
+    res.solution = sol
+    if not sol.success:
+        res.success, res.status, res.message = False, Status.STALLED, sol.message
+        return res
+    ok, checks, _ = verify_element_solution(sol, target) if sol.extra.get("mode") == "elements" else (True, {}, None)
+    model = polar_flow().model
+    u_last = st.arcs[-1][2]
+    mu = s.L**3 / s.tau**2
+    xsi = np.array([sol.zf[0] * s.L, sol.zf[1], sol.zf[2] * s.V, sol.zf[3]])
+    el = elements_of_state(xsi, mu)
+    res.final_mass_kg = float(sol.zf[4] * s.M)
+    res.final_time_s = float(st.tf * s.tau)
+    res.hamiltonian_kgps = float(model.hamiltonian_fn(sol.zf, s.params, u_last)[0]) * s.M / s.tau
+    res.injection = {"a_m": el["a"], "ecc": el["ecc"], "argp_deg": math.degrees(el["argp"]),
+                     "nu_deg": math.degrees(el["nu"]), "radius_m": float(xsi[0]),
+                     "polar_angle_deg": math.degrees(sol.zf[1] - s.x0[1])}
+    res.arcs = [{"kind": "burn" if u > 0.5 else "coast", "start_s": a * s.tau, "end_s": b * s.tau}
+                for a, b, u in st.arcs]
+    res.costate0_si = [float(x) for x in s.costate_to_si(sol.p0)]
+    res.verification = {k: [v, t, o] for k, (v, t, o) in checks.items()}
+    res.success = bool(ok)
+    res.status = Status.CONVERGED if ok else Status.VERIFICATION_FAILED
+    res.message = "extremal verified (orbit-element target)" if ok else (
+        "verification failed: " + ", ".join(k for k, (_, _, o) in checks.items() if not o))
+    return res
+
+
+def _start_from_perigee(problem, target: OrbitElementsTarget, final_time: float | None):
+    """A starting solution for the continuation: the perigee-injection solve of the circular
+    orbit of radius ``target.perigee_radius`` (lawden.ascent.solve, route auto)."""
+    from dataclasses import replace
+
+    from lawden.ascent.problem import Target
+    from lawden.ascent.solve import solve
+
+    rp = target.perigee_radius
+    p0 = replace(problem, target=Target(r_f=rp, v_f=math.sqrt(problem.mu / rp), apogee_radius=rp),
+                 final_time="optimal" if final_time is None else final_time)
+    r = solve(p0)
+    if not r.success:
+        raise RuntimeError(f"no starting solution for the circular orbit of radius {rp} m: {r.message}")
+    return r.solution
+
+
+def solve_element_target(problem, target: OrbitElementsTarget, final_time: float | None | str = "problem",
+                         start: ShootingSolution | None = None, step: float = 0.25) -> ElementTargetResult:
+    """Maximum final mass to an orbit-element target, injection point free (eq. 15 / 73).
+
+    Parameters
+    ----------
+    problem : UpperStageProblem
+        Vehicle and ignition state (its ``target`` is not used).
+    target : OrbitElementsTarget
+    final_time : float, None or "problem"
+        Flight duration [s]; ``None``: free final time (H(tf) = 0); ``"problem"``: the
+        problem's fixed final time.
+    start : ShootingSolution, optional
+        A converged solution (same vehicle and ignition) to start from; default the
+        perigee-injection solve to the circular orbit of radius ``target.perigee_radius``.
+    step : float
+        First step of the eccentricity continuation (fraction of ``target.ecc``).
+
+    Notes
+    -----
+    From the start (a circular orbit at the target perigee radius, ``s = 0``), the
+    eccentricity is continued with the perigee radius fixed, ``e(s) = s ecc``,
+    ``a(s) = r_p / (1 - e(s))``, to ``s = 1`` (:func:`lawden.pmp.continuation`).
+    """
+    from lawden.pmp import continuation
+
+    if final_time == "problem":
+        if problem.final_time == "optimal":
+            raise InvalidInputError("final_time", final_time, "a fixed final time (the problem's is 'optimal')")
+        final_time = float(problem.final_time)
+    sol0 = start if start is not None else _start_from_perigee(problem, target, final_time)
+    s = Scaled.of(problem)
+    tf = None if final_time is None else float(final_time) / s.tau
+    k = sol0.structure.ts.size
+    u0 = sol0.structure.u0
+    rp = target.perigee_radius
+
+    def target_at(par: float) -> OrbitElementsTarget:
+        e = par * target.ecc
+        return OrbitElementsTarget(a=rp / (1.0 - e), ecc=e, argp=target.argp)
+
+    def scale_in(sol: ShootingSolution) -> np.ndarray:
+        p = s.costate_from_si(sol.scaled.costate_to_si(sol.p0))
+        ts = sol.structure.ts * sol.scaled.tau / s.tau
+        tfg = sol.structure.tf * sol.scaled.tau / s.tau
+        if tf is not None and ts.size and ts[-1] >= tf:
+            ts = ts * tf / tfg * 0.999
+        return np.concatenate([p, ts, [tfg]]) if tf is None else np.concatenate([p, ts])
+
+    hist: list[dict[str, Any]] = []
+    last: dict[str, ShootingSolution] = {}
+
+    def solve_at(par: float, y: np.ndarray) -> Result:
+        sh = ElementShooting(s, target_at(par), u0, k, tf)
+        sol = sh.solve(y)
+        last["sol"] = sol
+        r = Result(success=sol.success, message=sol.message, nfev=sol.nfev, njev=sol.njev, nflows=sol.nflows,
+                   residual_norm=sol.residual_norm)
+        r.x = np.concatenate([sol.p0, sol.structure.ts] + ([[sol.structure.tf]] if tf is None else []))  # type: ignore[attr-defined]
+        r.sol = sol  # type: ignore[attr-defined]
+        return r
+
+    y0 = scale_in(sol0)
+    if target.ecc == 0.0:
+        r = solve_at(0.0, y0)
+        final = r.sol  # type: ignore[attr-defined]
+        hist.append({"stage": "elements (circular)", "success": final.success, "residual_norm": final.residual_norm})
+    else:
+        cr = continuation(solve_at, y0, 0.0, 1.0, step=step, step_min=1e-3,
+                          record=lambda r, p: {"final_mass_kg": float(r.sol.zf[4] * s.M) if r.success else None})
+        hist.extend(cr.history)
+        final = cr.solutions.sol if (cr.success and cr.solutions is not None) else last["sol"]
+        if not cr.success:
+            final = ShootingSolution(**{**final.__dict__, "success": False,
+                                        "message": f"eccentricity continuation stopped: {cr.message}"})
+    return _to_result(final, target, hist)
+
+
+def solve_injection(problem, target: OrbitElementsTarget, nu_f: float, start: ShootingSolution,
+                    final_time: float | None = None) -> ShootingSolution:
+    """Fixed-injection comparison: inject at true anomaly ``nu_f`` [rad] of ``target``
+    (``phi_f = argp + nu_f``), warm-started from ``start`` (same problem scaling)."""
+    s = Scaled.of(problem)
+    tf = None if final_time is None else float(final_time) / s.tau
+    sh = ElementShooting(s, target, start.structure.u0, start.structure.ts.size, tf, mode="injection", nu_f=nu_f)
+    p = s.costate_from_si(start.scaled.costate_to_si(start.p0))
+    ts = start.structure.ts * start.scaled.tau / s.tau
+    y0 = sh.pack(p, ts, start.structure.tf * start.scaled.tau / s.tau)
+    return sh.solve(y0)

@@ -1,0 +1,381 @@
+"""Minimum-altitude path constraint h(t) >= h_min by touch-point shooting (2-D, indirect).
+
+The state constraint ``c(x) = r - (R_E + h_min) >= 0`` is of order 2 (``r'' `` is the first
+derivative where the control appears).  On the upper-stage flights of Cerf 2012 (§4.8,
+§6.2.6: the 120 km limit) it becomes active at an isolated point of a *coast*, the perigee
+of the coast orbit: a **touch point** ``t1``.  The necessary conditions there (Bryson & Ho
+1975 §3.11; Jacobson, Lele & Speyer 1971, order-2 constraints have touch points) are::
+
+    r(t1) = R_E + h_min,   gamma(t1) = 0                 (contact, tangency)
+    lam(t1+) = lam(t1-) - nu grad c = lam(t1-) - nu e_r  (costate jump, nu >= 0)
+
+in the maximum form (Lagrangian ``m_f + nu c(x(t1))``).  ``H`` is continuous at ``t1`` since
+``grad c . f = r' = v sin(gamma) = 0`` there.  The shooting unknowns are
+``y = (lam0 (5), ts (k), tf, t1, nu)`` (``tf`` only if free) and the residuals those of the
+perigee injection (:mod:`lawden.ascent.shooting`: ``r_f, v_f, gamma_f = 0, lam_phi = 0,
+lam_m = 1``, ``S(ts_j) = 0``, ``H(tf) = 0`` if free) plus the two contact conditions.
+
+:func:`solve_min_altitude` starts from the best acceptable solution of the final-time
+policy (:func:`lawden.ascent.solve.solve`: the unconstrained extremal whose lowest point is
+exactly h_min, the thesis' "best acceptable" of Table 8) and adds the touch point.  The
+result is verified independently (:func:`verify_touch_solution`): DOP853 re-propagation
+with the jump, H constant and zero, switching signs, ``nu >= 0`` and the altitude never
+below h_min on a dense grid.  The direct method (:mod:`lawden.ascent.direct`, same path
+constraint) is the second method the tests compare with.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from lawden.ascent.shooting import N, Scaled, ShootingSolution, polar_flow
+from lawden.errors import InvalidInputError
+from lawden.results import Result, Status
+
+log = logging.getLogger(__name__)
+
+__all__ = ["TouchPointSolution", "TouchPointShooting", "MinAltitudeResult", "solve_min_altitude",
+           "verify_touch_solution", "sample_touch"]
+
+#: Tolerances of the verification: altitude [m], H [kg/s], terminal [m, m/s, rad].
+TOL_ALT = 1.0
+TOL_H = 1e-6
+
+
+@dataclass
+class TouchPointSolution:
+    """A touch-point solution (scaled units, as :class:`lawden.ascent.shooting.ShootingSolution`)."""
+
+    success: bool
+    message: str
+    p0: np.ndarray
+    u0: float
+    ts: np.ndarray
+    tf: float
+    t1: float
+    nu: float
+    free_tf: bool
+    zf: np.ndarray
+    scaled: Scaled
+    residual_norm: float
+    nfev: int
+    nflows: int
+
+    @property
+    def z0(self) -> np.ndarray:
+        return np.concatenate([self.scaled.x0, self.p0])
+
+    @property
+    def arcs(self) -> list[tuple[float, float, float]]:
+        edges = [0.0, *map(float, self.ts), float(self.tf)]
+        return [(edges[i], edges[i + 1], self.u0 if i % 2 == 0 else 1.0 - self.u0) for i in range(len(edges) - 1)]
+
+
+class TouchPointShooting:
+    """Residuals of the perigee injection with one touch point of ``r >= r_min`` on the flight.
+
+    Parameters
+    ----------
+    scaled : Scaled
+    r_min : float
+        Scaled minimum radius ``(R_E + h_min) / L``.
+    u0 : float
+        First-arc throttle.
+    nswitch : int
+    tf : float or None
+        Scaled final time (None: free, H(tf) = 0).
+    """
+
+    def __init__(self, scaled: Scaled, r_min: float, u0: float, nswitch: int, tf: float | None,
+                 tol: float = 1e-13) -> None:
+        self.s, self.r_min, self.u0, self.k, self.tf_fixed = scaled, float(r_min), float(u0), int(nswitch), tf
+        self.flow = polar_flow(tol)
+        self.model = self.flow.model
+        self.nflows = 0
+
+    @property
+    def free_tf(self) -> bool:
+        return self.tf_fixed is None
+
+    @property
+    def size(self) -> int:
+        return N + self.k + 2 + (1 if self.free_tf else 0)
+
+    def split(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float, float]:
+        p0, ts = y[:N], y[N:N + self.k]
+        i = N + self.k
+        if self.free_tf:
+            tf, i = float(y[i]), i + 1
+        else:
+            tf = float(self.tf_fixed)
+        return p0, ts, tf, float(y[i]), float(y[i + 1])
+
+    def pack(self, p0, ts, tf, t1, nu) -> np.ndarray:
+        return np.concatenate([p0, ts, [tf] if self.free_tf else [], [t1, nu]])
+
+    def propagate(self, z0: np.ndarray, ts: np.ndarray, tf: float, t1: float, nu: float, t_end: float | None = None,
+                  ts_end: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, float]:
+        """Extended state at ``t_end`` (default tf) with the jump at t1; also z(t1-) and u(t_end)."""
+        prm = self.s.params
+        t_end = tf if t_end is None else t_end
+        ts_used = ts if ts_end is None else ts_end
+        before = ts_used[ts_used < min(t1, t_end)]
+        if t_end <= t1:
+            r = self.flow.with_structure(0.0, z0, before, t_end, prm, self.u0)
+            self.nflows += 1
+            return r.zf, r.zf, self.u0 if before.size % 2 == 0 else 1.0 - self.u0
+        a = self.flow.with_structure(0.0, z0, before, t1, prm, self.u0)
+        z1 = a.zf.copy()
+        z1p = z1.copy()
+        z1p[N] -= nu  # lam_r(t1+) = lam_r(t1-) - nu (grad c = e_r)
+        u1 = self.u0 if before.size % 2 == 0 else 1.0 - self.u0
+        after = ts_used[(ts_used > t1) & (ts_used < t_end)]
+        b = self.flow.with_structure(t1, z1p, after, t_end, prm, u1)
+        self.nflows += 2
+        u_end = u1 if after.size % 2 == 0 else 1.0 - u1
+        return b.zf, z1, u_end
+
+    def __call__(self, y: np.ndarray) -> np.ndarray:
+        y = np.asarray(y, float)
+        m = self.size
+        p0, ts, tf, t1, nu = self.split(y)
+        if (not np.all(np.isfinite(y)) or tf <= 0 or not 0 < t1 < tf
+                or (ts.size and (np.any(np.diff(ts) <= 0) or ts[0] <= 0 or ts[-1] >= tf))):
+            return np.full(m, 1e3)
+        z0 = np.concatenate([self.s.x0, p0])
+        prm = self.s.params
+        try:
+            zf, z1, u_end = self.propagate(z0, ts, tf, t1, nu)
+            F = np.zeros(m)
+            F[0] = zf[0] - self.s.target[0]
+            F[1] = zf[2] - self.s.target[1]
+            F[2] = zf[3]
+            F[3] = zf[N + 1]
+            F[4] = zf[N + 4] - 1.0
+            for j in range(self.k):
+                zj, _, _ = self.propagate(z0, ts, tf, t1, nu, t_end=float(ts[j]), ts_end=ts[:j])
+                F[5 + j] = float(self.model.switching_fn(zj, prm)[0])
+            i = 5 + self.k
+            if self.free_tf:
+                F[i] = float(self.model.hamiltonian_fn(zf, prm, u_end)[0])
+                i += 1
+            F[i] = z1[0] - self.r_min
+            F[i + 1] = z1[3]
+        except Exception:  # integration failure / tangential switch: reject the point
+            return np.full(m, 1e3)
+        return F
+
+    def solve(self, y0: np.ndarray, maxfev: int = 400) -> TouchPointSolution:
+        from lawden.pmp import solve_shooting
+
+        sr = solve_shooting(self, np.asarray(y0, float), jac=None, method="hybr", xtol=1e-13, maxfev=maxfev)
+        p0, ts, tf, t1, nu = self.split(sr.x)
+        F = np.asarray(sr.fun, float)
+        rn = float(np.linalg.norm(F))
+        ok = bool(np.all(np.isfinite(F)) and rn < 1e-9)
+        zf = self.propagate(np.concatenate([self.s.x0, p0]), ts, tf, t1, nu)[0] if ok else np.full(2 * N, np.nan)
+        return TouchPointSolution(ok, f"converged: |F| = {rn:.2e}" if ok else f"{sr.message} (|F| = {rn:.2e})",
+                                  p0.copy(), self.u0, ts.copy(), tf, t1, nu, self.free_tf, zf, self.s, rn,
+                                  sr.nfev, self.nflows)
+
+
+def _dop853_touch(sol: TouchPointSolution, n: int = 400):
+    """Second integrator (SciPy DOP853) over the arcs with the jump at t1.
+
+    Returns ``(zf, t, z (N, 10), u, r_min)`` with ``r_min`` the smallest radius found by a
+    bounded minimization of each segment's dense output around its lowest grid point.
+    """
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import minimize_scalar
+
+    model = polar_flow().model
+    prm = sol.scaled.params
+    edges = sorted({0.0, float(sol.tf), float(sol.t1), *map(float, sol.ts)})
+    z = sol.z0.copy()
+    T, Z, U = [], [], []
+    r_low = np.inf
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        u = sol.u0 if int(np.sum(sol.ts <= a + 1e-15)) % 2 == 0 else 1.0 - sol.u0
+        if a == float(sol.t1):
+            z = z.copy()
+            z[N] -= sol.nu
+        r = solve_ivp(lambda t, y, uu=u: model.rhs_fn(y, prm, uu), (a, b), z, method="DOP853",
+                      rtol=1e-13, atol=1e-13, dense_output=True)
+        tt = np.linspace(a, b, max(5, int(n * (b - a) / sol.tf)))
+        zz = r.sol(tt).T
+        i = int(np.argmin(zz[:, 0]))
+        lo, hi = tt[max(i - 1, 0)], tt[min(i + 1, tt.size - 1)]
+        mres = minimize_scalar(lambda x, d=r.sol: float(d(x)[0]), bounds=(lo, hi), method="bounded",
+                               options={"xatol": 1e-10})
+        r_low = min(r_low, float(zz[i, 0]), float(mres.fun))
+        T.append(tt)
+        Z.append(zz)
+        U.append(np.full(tt.size, u))
+        z = r.y[:, -1].copy()
+    return z, np.concatenate(T), np.vstack(Z), np.concatenate(U), r_low
+
+
+def sample_touch(sol: TouchPointSolution, n: int = 2000) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(t [s], z (N, 10) scaled, u)`` along the solution (DOP853 dense output)."""
+    _, t, z, u, _ = _dop853_touch(sol, n)
+    return t * sol.scaled.tau, z, u
+
+
+def verify_touch_solution(sol: TouchPointSolution, r_earth: float, h_min: float,
+                          n: int = 4000) -> tuple[bool, dict[str, tuple[float, float, bool]]]:
+    """Independent checks of a touch-point solution (SciPy DOP853, not heyoka).
+
+    terminal conditions (1 cm, 1e-5 m/s, 1e-8 rad), lam_phi(tf) = 0, H constant over the whole
+    flight and continuous at the touch point, H(tf) = 0 for a free final time (1e-6 kg/s),
+    switching signs agree with the arcs, nu >= 0, and the minimum altitude on a dense grid
+    plus a local minimization is >= h_min - 1 m.
+    """
+    s = sol.scaled
+    model = polar_flow().model
+    prm = s.params
+    hs = s.M / s.tau
+    zf, t, z, u, r_low = _dop853_touch(sol, n)
+    checks: dict[str, tuple[float, float, bool]] = {}
+    dr, dv, dg = abs(zf[0] - s.target[0]) * s.L, abs(zf[2] - s.target[1]) * s.V, abs(zf[3])
+    checks["repropagation_r_m"] = (dr, 1e-2, dr <= 1e-2)
+    checks["repropagation_v_mps"] = (dv, 1e-5, dv <= 1e-5)
+    checks["repropagation_gamma_rad"] = (dg, 1e-8, dg <= 1e-8)
+    dm = abs(zf[4] - sol.zf[4]) * s.M
+    checks["repropagation_mass_kg"] = (dm, 1e-6, dm <= 1e-6)
+    lp = abs(zf[N + 1]) * s.M
+    checks["transversality_p_phi"] = (lp, 1e-6, lp <= 1e-6)
+    zc = np.ascontiguousarray(z.T)
+    H = np.where(u > 0.5, model.hamiltonian_fn(zc, prm, 1.0)[0], model.hamiltonian_fn(zc, prm, 0.0)[0]) * hs
+    drift = float(np.max(H) - np.min(H))
+    checks["hamiltonian_drift_kgps"] = (drift, TOL_H, drift <= TOL_H)
+    if sol.free_tf:
+        checks["free_time_H_kgps"] = (abs(H[-1]), TOL_H, abs(H[-1]) <= TOL_H)
+    S = model.switching_fn(zc, prm)[0] * hs
+    tolS = 1e-7 * max(1.0, float(np.max(np.abs(S))))
+    worst = float(np.max(np.where(u > 0.5, -S, S)))
+    checks["switching_signs_kgps"] = (max(worst, 0.0), tolS, worst <= tolS)
+    nu_si = sol.nu * s.M / s.L  # kg/m
+    checks["multiplier_nu_nonnegative"] = (nu_si, 0.0, nu_si >= 0.0)
+    h = r_low * s.L - r_earth
+    checks["min_altitude_margin_m"] = (h - h_min, -TOL_ALT, h - h_min >= -TOL_ALT)
+    return all(c[2] for c in checks.values()), checks
+
+
+@dataclass
+class MinAltitudeResult(Result):
+    """Result of :func:`solve_min_altitude` (SI).
+
+    Attributes
+    ----------
+    final_mass_kg, final_time_s : float
+    touch_time_s : float
+        Time of the touch point (NaN if the constraint is inactive).
+    nu_kg_per_m : float
+        Multiplier of the touch point (jump of p_r) [kg/m].
+    min_altitude_km : float
+    arcs : list of dict
+    kind : str
+        "extremal with touch point" or "extremal" (constraint inactive).
+    start : dict
+        The solution the touch-point shooting started from (the best acceptable of the
+        final-time policy).
+    verification : dict
+    """
+
+    final_mass_kg: float = float("nan")
+    final_time_s: float = float("nan")
+    touch_time_s: float = float("nan")
+    nu_kg_per_m: float = float("nan")
+    min_altitude_km: float = float("nan")
+    arcs: list[dict[str, Any]] = field(default_factory=list)
+    kind: str = ""
+    start: dict[str, Any] = field(default_factory=dict)
+    verification: dict[str, Any] = field(default_factory=dict)
+    solution: Any = None
+
+    def summary_rows(self) -> list[tuple[str, str]]:
+        return [("final mass", f"{self.final_mass_kg:.3f} kg"), ("final time", f"{self.final_time_s:.3f} s"),
+                ("touch point", f"{self.touch_time_s:.2f} s"), ("nu", f"{self.nu_kg_per_m:.4g} kg/m"),
+                ("min altitude", f"{self.min_altitude_km:.4f} km")]
+
+
+def solve_min_altitude(problem, h_min: float | None = None, start=None) -> MinAltitudeResult:
+    """Maximum final mass with ``h(t) >= h_min`` along the flight (touch point on a coast).
+
+    Parameters
+    ----------
+    problem : UpperStageProblem
+        Final time fixed or ``"optimal"`` (free: H(tf) = 0 with the touch point).
+    h_min : float, optional
+        Minimum altitude [m]; default ``problem.limits.min_altitude``.
+    start : UpperStageResult, optional
+        A verified solution to start from; default ``lawden.ascent.solve.solve(problem)``.
+    """
+    from dataclasses import replace
+
+    from lawden.ascent.problem import Limits
+    from lawden.ascent.solve import solve
+
+    h_min = problem.limits.min_altitude if h_min is None else float(h_min)
+    if h_min is None:
+        raise InvalidInputError("h_min", h_min, "a minimum altitude [m] (argument or problem.limits.min_altitude)")
+    if start is None:
+        lim = replace(problem.limits, min_altitude=h_min) if problem.limits else Limits(min_altitude=h_min)
+        start = solve(replace(problem, limits=lim))
+    out = MinAltitudeResult(history=list(getattr(start, "history", [])))
+    if not getattr(start, "success", False) or start.solution is None:
+        out.status, out.message = Status.CONTINUATION_STOPPED, f"no starting solution: {getattr(start, 'message', '')}"
+        return out
+    sol0: ShootingSolution = start.solution
+    out.start = {"final_mass_kg": start.final_mass_kg, "final_time_s": start.final_time_s,
+                 "min_altitude_km": start.min_altitude_km, "kind": start.kind}
+    s = sol0.scaled
+    r_min = (problem.r_earth + h_min) / s.L
+    free = problem.final_time == "optimal"
+    if not free and abs(float(problem.final_time) / s.tau - sol0.structure.tf) > 1e-9:
+        raise InvalidInputError("start", start, "a solution at the problem's final time")
+    # the unconstrained start already satisfies the constraint strictly and is optimal: done
+    if start.min_altitude_km * 1e3 > h_min + TOL_ALT and (not free or abs(start.hamiltonian) < TOL_H):
+        out.final_mass_kg, out.final_time_s = start.final_mass_kg, start.final_time_s
+        out.min_altitude_km, out.arcs, out.kind = start.min_altitude_km, start.arcs, "extremal"
+        out.success, out.status, out.message = True, Status.CONVERGED, "constraint inactive: unconstrained extremal"
+        out.solution = sol0
+        return out
+    # touch point guess: the lowest point of the start (a coast perigee)
+    from lawden.ascent.verify import sample
+
+    t, z, _ = sample(sol0, 4000)
+    t1 = float(t[int(np.argmin(z[:, 0]))]) / s.tau
+    sh = TouchPointShooting(s, r_min, sol0.structure.u0, sol0.structure.ts.size, None if free else sol0.structure.tf)
+    y0 = sh.pack(sol0.p0, sol0.structure.ts, sol0.structure.tf, t1, 0.0)
+    sol = sh.solve(y0)
+    out.nfev, out.nflows, out.residual_norm = sol.nfev, sol.nflows, sol.residual_norm
+    out.history.append({"stage": "touch-point shooting", "success": sol.success, "residual_norm": sol.residual_norm,
+                        "nfev": sol.nfev})
+    out.solution = sol
+    if not sol.success:
+        out.status, out.message = Status.STALLED, "touch-point shooting: " + sol.message
+        return out
+    ok, checks = verify_touch_solution(sol, problem.r_earth, h_min)
+    out.verification = {k: [float(v), float(tt), bool(o)] for k, (v, tt, o) in checks.items()}
+    out.final_mass_kg = float(sol.zf[4] * s.M)
+    out.final_time_s = float(sol.tf * s.tau)
+    out.touch_time_s = float(sol.t1 * s.tau)
+    out.nu_kg_per_m = float(sol.nu * s.M / s.L)
+    out.min_altitude_km = (h_min + checks["min_altitude_margin_m"][0]) / 1e3
+    out.arcs = [{"kind": "burn" if u > 0.5 else "coast", "start_s": a * s.tau, "end_s": b * s.tau}
+                for a, b, u in sol.arcs]
+    out.kind = "extremal with touch point"
+    out.success = bool(ok)
+    out.status = Status.CONVERGED if ok else Status.VERIFICATION_FAILED
+    out.message = (f"verified extremal with a touch point at {out.touch_time_s:.1f} s (h = {h_min / 1e3:g} km)"
+                   if ok else "verification failed: " + ", ".join(k for k, (_, _, o) in checks.items() if not o))
+    log.info("min altitude: %s", out.message)
+    if math.isfinite(out.final_mass_kg) and out.final_mass_kg < start.final_mass_kg - 1e-6:
+        log.warning("touch-point optimum %.3f kg below the start %.3f kg", out.final_mass_kg, start.final_mass_kg)
+    return out

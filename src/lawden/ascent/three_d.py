@@ -1,0 +1,743 @@
+"""3-D upper-stage transfer with plane change (Cerf 2012 §6.4, Tables 13-16).
+
+Model: :func:`lawden.ascent.models.cartesian_model` (state ``(x, y, z, vx, vy, vz, m)``,
+primer ``lam_v``, scaled units length r0, mu = 1, mass m0; the thrust is along ``lam_v``).
+
+Target orbit (3-D orbit elements, eq. 15): given angular-momentum vector ``h_t`` (inclination,
+node) and eccentricity vector ``e_t`` (eccentricity, perigee argument), the five conditions::
+
+    psi = (h(tf) - h_t  (3),  e(tf) . P - e_t . P,  e(tf) . Q - e_t . Q)
+
+with ``P`` the node direction and ``Q = h_t x P / |h_t|`` (the third component of ``e`` is
+dependent, ``e . h = 0``).  They leave the target orbit as the 1-D manifold of admissible final
+states, tangent to the Keplerian field; the transversality condition is therefore
+``lam_x(tf) . f_K = H_0(tf) = 0`` (coast part of H), exactly as in 2-D
+(:mod:`lawden.ascent.element_target`), and ``lam_m(tf) = 1``.
+
+Initialization (§6.4): the bi-impulse problem (eq. 132) in 3-D: a Lambert arc from the
+ignition position to the point of true anomaly ``theta`` of the target orbit in ``tof``; the
+plane change is in the two impulses.  Its optimal final mass over ``(theta, tof)`` and the
+costate guess ``lam0 = d m_f* / d x0`` (7 components; by the envelope theorem the partial
+derivative at the optimal ``(theta, tof)``, by central differences), boost durations eq. 140,
+then the thrust-level continuation eq. 141 from 40 x T (the thesis: the shooting does not
+converge from 10 x T in 3-D) with :func:`lawden.pmp.continuation`.  The arc structure is
+burn (at ignition) - coast - burn with a free final time; the result says whether the
+solution is an extremal (switching signs agree) or structure-constrained (S < 0 at ignition,
+the burn there imposed), as the 2-D route does.
+
+The ignition state is the one of §6.4: the 2-D ignition (r, v, gamma) with the position at
+latitude ``psi`` above the target plane and the velocity heading ``chi`` out of it (local
+east-north frame); the target plane is the equator (inclination 0).
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import heyoka as hy
+import numpy as np
+from scipy import optimize
+
+from lawden.errors import InvalidInputError, check_finite, check_positive
+from lawden.results import Result, Status
+from lawden.scaling import Scaling
+
+log = logging.getLogger(__name__)
+
+__all__ = [
+    "Target3D",
+    "Problem3D",
+    "BiImpulse3D",
+    "Shooting3D",
+    "Solution3D",
+    "Result3D",
+    "solve_bi_impulse_3d",
+    "bi_impulse_candidates_3d",
+    "solve_3d",
+    "verify_3d",
+    "losses_3d",
+    "elements_3d",
+    "costate_spherical",
+]
+
+N3 = 7  # state dimension
+
+
+@dataclass(frozen=True)
+class Target3D:
+    """Target orbit: a [m], ecc, inc, raan, argp [rad]."""
+
+    a: float
+    ecc: float = 0.0
+    inc: float = 0.0
+    raan: float = 0.0
+    argp: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_positive("a", self.a, "m")
+        if not 0.0 <= self.ecc < 1.0:
+            raise InvalidInputError("ecc", self.ecc, "an eccentricity in [0, 1)")
+        for k in ("inc", "raan", "argp"):
+            check_finite(k, getattr(self, k), "rad")
+
+    @classmethod
+    def circular(cls, altitude: float, inc_deg: float = 0.0, raan_deg: float = 0.0,
+                 r_earth: float | None = None) -> Target3D:
+        from lawden.constants import R_EARTH_CERF
+
+        check_positive("altitude", altitude, "m")
+        return cls(a=(R_EARTH_CERF if r_earth is None else r_earth) + altitude, inc=math.radians(inc_deg),
+                   raan=math.radians(raan_deg))
+
+    def frame(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(P node direction, Q = W x P, W orbit normal)."""
+        cO, sO, ci, si = math.cos(self.raan), math.sin(self.raan), math.cos(self.inc), math.sin(self.inc)
+        P = np.array([cO, sO, 0.0])
+        W = np.array([si * sO, -si * cO, ci])
+        return P, np.cross(W, P), W
+
+    def state_at(self, theta: float, mu: float) -> tuple[np.ndarray, np.ndarray]:
+        """Position [m] and velocity [m/s] at argument of latitude ``theta`` [rad] (from the node)."""
+        P, Q, _ = self.frame()
+        nu = theta - self.argp
+        p = self.a * (1 - self.ecc**2)
+        r = p / (1 + self.ecc * math.cos(nu))
+        ur = math.cos(theta) * P + math.sin(theta) * Q
+        ut = -math.sin(theta) * P + math.cos(theta) * Q
+        vr = math.sqrt(mu / p) * self.ecc * math.sin(nu)
+        vt = math.sqrt(mu / p) * (1 + self.ecc * math.cos(nu))
+        return r * ur, vr * ur + vt * ut
+
+    def psi_params(self, length: float, mu: float) -> np.ndarray:
+        """Scaled parameters of the target conditions: (mu=1, h_t (3), P (3), Q (3), e.P, e.Q)."""
+        P, Q, W = self.frame()
+        h = math.sqrt(mu * self.a * (1 - self.ecc**2)) / math.sqrt(mu * length)
+        return np.concatenate([[1.0], h * W, P, Q, [self.ecc * math.cos(self.argp), self.ecc * math.sin(self.argp)]])
+
+
+@dataclass(frozen=True)
+class Problem3D:
+    """3-D flight from an ignition state to a target orbit (SI).
+
+    Parameters
+    ----------
+    r0, v0 : ndarray (3,)
+        Ignition position [m] and velocity [m/s].
+    m0, thrust, v_e : float
+        Mass [kg], thrust [N], exhaust velocity [m/s].
+    target : Target3D
+    mu : float
+    name : str
+    """
+
+    r0: tuple[float, float, float]
+    v0: tuple[float, float, float]
+    m0: float
+    thrust: float
+    v_e: float
+    target: Target3D
+    mu: float = 3.986e14
+    name: str = "upper-stage-3d"
+
+    def __post_init__(self) -> None:
+        check_positive("m0", self.m0, "kg")
+        check_positive("thrust", self.thrust, "N")
+        check_positive("v_e", self.v_e, "m/s")
+        check_positive("mu", self.mu, "m^3/s^2")
+        if len(self.r0) != 3 or len(self.v0) != 3:
+            raise InvalidInputError("r0/v0", (self.r0, self.v0), "3-vectors")
+
+    @classmethod
+    def from_upper_stage(cls, problem, psi_deg: float = 0.0, chi_deg: float = 0.0,
+                         target: Target3D | None = None) -> Problem3D:
+        """§6.4: the 2-D ignition (r, v, gamma) at latitude ``psi`` above the (equatorial) target
+        plane, heading ``chi`` out of it; the 2-D target as a circular equatorial orbit."""
+        ig, veh, tg = problem.ignition, problem.vehicle, problem.target
+        ps, ch = math.radians(psi_deg), math.radians(chi_deg)
+        er = np.array([math.cos(ps), 0.0, math.sin(ps)])
+        ee = np.array([0.0, 1.0, 0.0])
+        en = np.array([-math.sin(ps), 0.0, math.cos(ps)])
+        r0 = ig.r * er
+        v0 = ig.v * (math.sin(ig.gamma) * er + math.cos(ig.gamma) * (math.cos(ch) * ee + math.sin(ch) * en))
+        if target is None:
+            if not tg.is_circular:
+                raise InvalidInputError("problem.target", tg, "a circular target (or pass target=)")
+            target = Target3D(a=tg.r_f)
+        return cls(tuple(r0), tuple(v0), veh.m0, veh.thrust, veh.v_e, target, problem.mu,
+                   f"{problem.name}-3d-psi{psi_deg:g}-chi{chi_deg:g}")
+
+    @property
+    def scaling(self) -> Scaling:
+        return Scaling(float(np.linalg.norm(self.r0)), self.mu, self.m0)
+
+    def x0_scaled(self) -> np.ndarray:
+        s = self.scaling
+        return np.concatenate([np.asarray(self.r0) / s.length, np.asarray(self.v0) / s.velocity, [1.0]])
+
+    def params_scaled(self, thrust: float | None = None) -> np.ndarray:
+        s = self.scaling
+        return np.array([(self.thrust if thrust is None else thrust) / s.force, self.v_e / s.velocity, 1.0])
+
+    @property
+    def costate_units(self) -> np.ndarray:
+        """lam_SI = lam_scaled * units (kg/m, kg/(m/s), kg/kg)."""
+        s = self.scaling
+        return np.array([s.mass / s.length] * 3 + [s.mass / s.velocity] * 3 + [1.0])
+
+
+# -- target conditions --------------------------------------------------------------------
+@functools.cache
+def _psi3_cfunc():
+    xs = hy.make_vars("x", "y", "z", "vx", "vy", "vz")
+    x, y, z, vx, vy, vz = xs
+    pp = [hy.par[i] for i in range(12)]
+    mu = pp[0]
+    ht, P, Q, eP, eQ = pp[1:4], pp[4:7], pp[7:10], pp[10], pp[11]
+    h = [y * vz - z * vy, z * vx - x * vz, x * vy - y * vx]
+    r = hy.sqrt(x**2 + y**2 + z**2)
+    v2 = vx**2 + vy**2 + vz**2
+    rv = x * vx + y * vy + z * vz
+    e = [((v2 - mu / r) * q - rv * w) / mu for q, w in zip((x, y, z), (vx, vy, vz), strict=True)]
+    psi = [h[0] - ht[0], h[1] - ht[1], h[2] - ht[2],
+           e[0] * P[0] + e[1] * P[1] + e[2] * P[2] - eP,
+           e[0] * Q[0] + e[1] * Q[1] + e[2] * Q[2] - eQ]
+    jac = [hy.diff(p, v) for p in psi for v in xs]
+    return hy.cfunc(psi + jac, list(xs))
+
+
+def _psi3(x6: np.ndarray, prm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    out = _psi3_cfunc()(np.asarray(x6, float), pars=np.asarray(prm, float))
+    return out[:5], out[5:].reshape(5, 6)
+
+
+def elements_3d(r: np.ndarray, v: np.ndarray, mu: float) -> dict[str, float]:
+    """a [m], ecc, inc [rad], h vector, e vector of a Cartesian state (SI)."""
+    r, v = np.asarray(r, float), np.asarray(v, float)
+    h = np.cross(r, v)
+    e = np.cross(v, h) / mu - r / np.linalg.norm(r)
+    a = 1.0 / (2.0 / np.linalg.norm(r) - v @ v / mu)
+    return {"a": float(a), "ecc": float(np.linalg.norm(e)), "inc": float(math.acos(h[2] / np.linalg.norm(h))),
+            "h": h, "e": e}
+
+
+# -- flow ---------------------------------------------------------------------------------
+@functools.cache
+def flow_3d(tol: float = 1e-13):
+    from lawden.ascent.models import cartesian_model
+    from lawden.pmp import Flow
+
+    return Flow(cartesian_model(), tol=tol, stm=True, max_switches=20)
+
+
+@dataclass
+class Solution3D:
+    """Scaled 3-D solution: lam0 (7), u0, ts, tf, and the final extended state."""
+
+    success: bool
+    message: str
+    lam0: np.ndarray
+    u0: float
+    ts: np.ndarray
+    tf: float
+    free_tf: bool
+    zf: np.ndarray
+    x0: np.ndarray
+    params: np.ndarray
+    residual_norm: float = float("nan")
+    nfev: int = 0
+    nflows: int = 0
+
+    @property
+    def z0(self) -> np.ndarray:
+        return np.concatenate([self.x0, self.lam0])
+
+    @property
+    def arcs(self) -> list[tuple[float, float, float]]:
+        edges = [0.0, *map(float, self.ts), float(self.tf)]
+        return [(edges[i], edges[i + 1], self.u0 if i % 2 == 0 else 1.0 - self.u0) for i in range(len(edges) - 1)]
+
+
+class Shooting3D:
+    """Residuals ``(psi (5), H_0(tf), lam_m(tf) - 1, S(ts_j), [H(tf)])`` and their exact Jacobian.
+
+    Unknowns ``y = (lam0 (7), ts (k)[, tf])`` (scaled).
+    """
+
+    def __init__(self, problem: Problem3D, thrust: float, u0: float = 1.0, nswitch: int = 2,
+                 tf: float | None = None, tol: float = 1e-13) -> None:
+        self.pb, self.u0, self.k, self.tf_fixed = problem, float(u0), int(nswitch), tf
+        self.flow = flow_3d(tol)
+        self.model = self.flow.model
+        self.x0 = problem.x0_scaled()
+        self.prm = problem.params_scaled(thrust)
+        s = problem.scaling
+        self.psi_prm = problem.target.psi_params(s.length, problem.mu)
+        self.nflows = 0
+
+    @property
+    def free_tf(self) -> bool:
+        return self.tf_fixed is None
+
+    def split(self, y):
+        tf = float(y[N3 + self.k]) if self.free_tf else float(self.tf_fixed)
+        return y[:N3], y[N3:N3 + self.k], tf
+
+    def pack(self, lam0, ts, tf) -> np.ndarray:
+        y = np.concatenate([lam0, ts])
+        return np.append(y, tf) if self.free_tf else y
+
+    def __call__(self, y):
+        y = np.asarray(y, float)
+        lam0, ts, tf = self.split(y)
+        m = N3 + self.k + (1 if self.free_tf else 0)
+        if (not np.all(np.isfinite(y)) or tf <= 0
+                or (ts.size and (np.any(np.diff(ts) <= 0) or ts[0] <= 0 or ts[-1] >= tf))):
+            return np.full(m, 1e3), np.eye(m)
+        z0 = np.concatenate([self.x0, lam0])
+        try:
+            res = self.flow.with_structure(0.0, z0, ts, tf, self.prm, self.u0)
+        except Exception:
+            return np.full(m, 1e3), np.eye(m)
+        self.nflows += 1
+        if not res.success:
+            return np.full(m, 1e3), np.eye(m)
+        zf = res.zf
+        F, J = np.zeros(m), np.zeros((m, m))
+        dz = np.zeros((2 * N3, m))
+        dz[:, :N3] = res.stm[:, N3:]
+        dz[:, N3:N3 + self.k] = res.dzf_dts
+        if self.free_tf:
+            dz[:, -1] = res.dzf_dtf
+        psi, G = _psi3(zf[:6], self.psi_prm)
+        F[:5] = psi
+        J[:5] = G @ dz[:6]
+        f0 = self.model.rhs_fn(zf, self.prm, 0.0)
+        F[5] = float(self.model.hamiltonian_fn(zf, self.prm, 0.0)[0])  # transversality H_0(tf) = 0
+        J[5] = np.concatenate([-f0[N3:], f0[:N3]]) @ dz
+        F[6] = zf[2 * N3 - 1] - 1.0
+        J[6] = dz[2 * N3 - 1]
+        for j in range(self.k):
+            pr = self.flow.with_structure(0.0, z0, ts[:j], ts[j], self.prm, self.u0)
+            self.nflows += 1
+            S, dS, _ = self.model.switching_grad_fn(pr.zf, self.prm)
+            F[7 + j] = S
+            J[7 + j, :N3] = dS @ pr.stm[:, N3:]
+            if j:
+                J[7 + j, N3:N3 + j] = dS @ pr.dzf_dts
+            J[7 + j, N3 + j] = dS @ pr.dzf_dtf
+        if self.free_tf:
+            ul = res.arcs[-1].u
+            f = self.model.rhs_fn(zf, self.prm, ul)
+            F[-1] = float(self.model.hamiltonian_fn(zf, self.prm, ul)[0])
+            J[-1] = np.concatenate([-f[N3:], f[:N3]]) @ dz
+        return F, J
+
+    def solve(self, y0, maxfev: int = 200) -> Solution3D:
+        from lawden.pmp import solve_shooting
+
+        sr = solve_shooting(self, np.asarray(y0, float), jac=True, method="hybr", xtol=1e-12, maxfev=maxfev,
+                            ftol=1e-8)
+        lam0, ts, tf = self.split(sr.x)
+        F = np.asarray(sr.fun, float)
+        rn = float(np.linalg.norm(F))
+        ok = bool(sr.success and np.all(np.isfinite(F)) and rn < 1e-8)
+        zf = (self.flow.with_structure(0.0, np.concatenate([self.x0, lam0]), ts, tf, self.prm, self.u0).zf
+              if ok else np.full(2 * N3, np.nan))
+        return Solution3D(ok, f"converged: |F| = {rn:.2e}" if ok else sr.message, lam0.copy(), self.u0, ts.copy(),
+                          tf, self.free_tf, zf, self.x0, self.prm, rn, sr.nfev, self.nflows)
+
+
+# -- bi-impulse NLP (eq. 132 in 3-D) ------------------------------------------------------
+@dataclass(frozen=True)
+class BiImpulse3D:
+    """Optimal bi-impulse transfer in 3-D: theta (argument of latitude of injection) [rad],
+    tof [s], impulses dv0, dvf [m/s], final mass [kg], costate guess (7,) SI (kg/m, kg/(m/s), kg/kg)."""
+
+    theta: float
+    tof: float
+    dv0: float
+    dvf: float
+    final_mass: float
+    m_coast: float
+    costate0: np.ndarray
+    nlp_evaluations: int
+
+    def burn_durations(self, thrust: float, v_e: float, m0: float) -> tuple[float, float]:
+        """Eq. 140 [s]."""
+        return (m0 * v_e / thrust * (1 - math.exp(-self.dv0 / v_e)),
+                self.m_coast * v_e / thrust * (1 - math.exp(-self.dvf / v_e)))
+
+
+def _impulses(pb: Problem3D, r0, v0, theta: float, tof: float) -> tuple[float, float] | None:
+    from lawden.orbits.lambert import lambert
+
+    rf, vf = pb.target.state_at(theta, pb.mu)
+    try:
+        v1, v2 = lambert(np.asarray(r0, float), rf, tof, pb.mu, prograde=True, revs=0)
+    except Exception:
+        return None
+    v1, v2 = np.asarray(v1, float), np.asarray(v2, float)
+    if not (np.all(np.isfinite(v1)) and np.all(np.isfinite(v2))):
+        return None
+    return float(np.linalg.norm(v1 - np.asarray(v0, float))), float(np.linalg.norm(vf - v2))
+
+
+def _mf(pb: Problem3D, r0, v0, m0, theta, tof) -> float:
+    d = _impulses(pb, r0, v0, theta, tof)
+    return -math.inf if d is None else m0 * math.exp(-(d[0] + d[1]) / pb.v_e)
+
+
+def _grid(pb: Problem3D, n_theta: int = 36, n_tof: int = 30):
+    r0 = np.asarray(pb.r0, float)
+    rn = float(np.linalg.norm(r0))
+    th0 = math.atan2(r0[1], r0[0])
+    t_h = math.pi * math.sqrt((0.5 * (rn + pb.target.a)) ** 3 / pb.mu)
+    ths = th0 + np.linspace(0.0, 2 * math.pi, n_theta, endpoint=False)
+    tofs = np.linspace(0.05, 2.5, n_tof) * t_h
+    M = np.array([[_mf(pb, r0, np.asarray(pb.v0, float), pb.m0, th, tof) for tof in tofs] for th in ths])
+    return ths, tofs, M, t_h
+
+
+def _polish(pb: Problem3D, y0, t_h: float) -> BiImpulse3D:
+    r0, v0 = np.asarray(pb.r0, float), np.asarray(pb.v0, float)
+    neval = 0
+
+    def negm(y):
+        nonlocal neval
+        neval += 1
+        if y[1] <= 1.0:
+            return 1e30
+        mf = _mf(pb, r0, v0, pb.m0, y[0], y[1])
+        return -mf / pb.m0 if math.isfinite(mf) else 1e30
+
+    y = np.array(y0, float)
+    for _ in range(3):  # restarts: the valley is flat in tof (Cerf 2012 Fig. 12)
+        r = optimize.minimize(negm, y, method="Nelder-Mead",
+                              options={"xatol": 1e-10, "fatol": 1e-15, "maxiter": 4000,
+                                       "initial_simplex": [y, y + [0.02, 0.0], y + [0.0, 0.01 * t_h]]})
+        y = r.x
+    th, tof = float(y[0]), float(y[1])
+    dv0, dvf = _impulses(pb, r0, v0, th, tof)
+    mf = pb.m0 * math.exp(-(dv0 + dvf) / pb.v_e)
+    x = np.concatenate([r0, v0])
+    steps = np.array([10.0] * 3 + [0.01] * 3)  # m, m/s
+    g = np.zeros(6)
+    for i, h in enumerate(steps):  # envelope theorem: partials at the optimal (theta, tof)
+        e = np.zeros(6)
+        e[i] = h
+        fp = _mf(pb, (x + e)[:3], (x + e)[3:], pb.m0, th, tof)
+        fm = _mf(pb, (x - e)[:3], (x - e)[3:], pb.m0, th, tof)
+        g[i] = (fp - fm) / (2 * h)
+    lam = np.concatenate([g, [mf / pb.m0]])
+    return BiImpulse3D(th, tof, dv0, dvf, mf, pb.m0 * math.exp(-dv0 / pb.v_e), lam, neval)
+
+
+def bi_impulse_candidates_3d(pb: Problem3D, max_candidates: int = 3) -> list[BiImpulse3D]:
+    """The local maxima of the bi-impulse final mass over (theta, tof), best first.
+
+    A coarse grid (36 x 30 over a full turn and 0.05-2.5 Hohmann half periods) locates every
+    local maximum, each is polished by Nelder-Mead.  In the out-of-plane-position case of §6.4
+    there are two (about 20093 kg at 1419 s and 19600 kg at 3900 s): the thesis' continuation
+    (Table 15) lands on the second family, which gives the better finite-thrust optimum.
+    """
+    ths, tofs, M, t_h = _grid(pb)
+    if not np.any(np.isfinite(M)):
+        raise InvalidInputError("problem", pb.name, "a geometry where a Lambert transfer exists")
+    peaks = []
+    nt, nf = M.shape
+    for i in range(nt):
+        for j in range(nf):
+            v = M[i, j]
+            if not math.isfinite(v):
+                continue
+            nb = [M[(i + di) % nt, j + dj] for di in (-1, 0, 1) for dj in (-1, 0, 1)
+                  if (di or dj) and 0 <= j + dj < nf]
+            if all(v >= w for w in nb):
+                peaks.append((v, ths[i], tofs[j]))
+    peaks.sort(reverse=True)
+    out: list[BiImpulse3D] = []
+    for _, th, tof in peaks:
+        bi = _polish(pb, (th, tof), t_h)
+        if any(abs(bi.tof - o.tof) < 1.0 and abs(math.remainder(bi.theta - o.theta, 2 * math.pi)) < 1e-3
+               for o in out):
+            continue
+        out.append(bi)
+        if len(out) >= max_candidates:
+            break
+    return sorted(out, key=lambda b: -b.final_mass)
+
+
+def solve_bi_impulse_3d(pb: Problem3D) -> BiImpulse3D:
+    """The best bi-impulse transfer (eq. 132 in 3-D) and its costate guess lam0 = d m_f / d x0."""
+    return bi_impulse_candidates_3d(pb, max_candidates=1)[0]
+
+
+# -- verification and losses ---------------------------------------------------------------
+def verify_3d(pb: Problem3D, sol: Solution3D) -> tuple[bool, str, dict[str, tuple[float, float, bool]]]:
+    """DOP853 re-propagation (engine :func:`lawden.pmp.verify_flow`), target orbit, transversality,
+    H(tf) = 0 (free tf) and S(ts_j) = 0; decides "extremal" (switching signs agree) or
+    "structure-constrained" (only the imposed burn at ignition disagrees: S < 0 at t0)."""
+    from lawden.pmp import Arc, verify_flow
+
+    model = flow_3d().model
+    s = pb.scaling
+    hs = s.mass / s.time
+    arcs = [Arc(a, b, u) for a, b, u in sol.arcs]
+    rep = verify_flow(model, 0.0, sol.z0, sol.tf, sol.params, arcs, sol.zf, rtol=1e-9, kind="extremal")
+    kind = "extremal"
+    if not rep.checks["switching_signs"][2]:
+        S0 = float(model.switching_fn(sol.z0, sol.params)[0])
+        if S0 < 0 and sol.u0 > 0.5:
+            kind = "structure-constrained"
+            rep = verify_flow(model, 0.0, sol.z0, sol.tf, sol.params, arcs, sol.zf, rtol=1e-9,
+                              kind="structure-constrained")
+    checks = {k: (float(v), float(t), bool(o)) for k, (v, t, o) in rep.checks.items()}
+    zf = rep.zf
+    el = elements_3d(zf[:3] * s.length, zf[3:6] * s.velocity, pb.mu)
+    da = abs(el["a"] - pb.target.a)
+    checks["target_a_m"] = (da, 1.0, da <= 1.0)
+    _, _, W = pb.target.frame()
+    dinc = float(math.acos(max(-1.0, min(1.0, el["h"] @ W / np.linalg.norm(el["h"])))))
+    checks["target_plane_rad"] = (dinc, 1e-9, dinc <= 1e-9)
+    psi, _ = _psi3(zf[:6], pb.target.psi_params(s.length, pb.mu))
+    checks["target_conditions"] = (float(np.max(np.abs(psi))), 1e-9, float(np.max(np.abs(psi))) <= 1e-9)
+    H0 = abs(float(model.hamiltonian_fn(zf, sol.params, 0.0)[0])) * hs
+    checks["transversality_H0_kgps"] = (H0, 1e-6, H0 <= 1e-6)
+    if sol.free_tf:
+        Hf = abs(float(model.hamiltonian_fn(zf, sol.params, sol.arcs[-1][2])[0])) * hs
+        checks["free_time_H_kgps"] = (Hf, 1e-6, Hf <= 1e-6)
+    ok = all(c[2] for c in checks.values())
+    return ok, kind, checks
+
+
+def losses_3d(pb: Problem3D, sol: Solution3D, n: int = 2000) -> list[dict[str, float]]:
+    """Per burn: impulse v_e ln(m_i/m_f), gravity loss int mu/r^2 (r.v)/(r v) dt, incidence loss
+    int T/m (1 - cos i) dt (i between thrust and velocity), gain |v_f| - |v_i| and the closure
+    impulse - losses - gain [m/s] (Table 14, 16; the 3-D form of :mod:`lawden.ascent.losses`)."""
+    from scipy.integrate import solve_ivp
+
+    model = flow_3d().model
+    s = pb.scaling
+    T, ve = sol.params[0], sol.params[1]
+    out = []
+    z = sol.z0.copy()
+    for a, b, u in sol.arcs:
+        r = solve_ivp(lambda t, y, uu=u: model.rhs_fn(y, sol.params, uu), (a, b), z, method="DOP853",
+                      rtol=1e-13, atol=1e-13, dense_output=True)
+        if u > 0.5:
+            tt = np.linspace(a, b, n)
+            Z = r.sol(tt)
+            rv, vv, lv, m = Z[:3], Z[3:6], Z[N3 + 3:N3 + 6], Z[6]
+            rn, vn = np.linalg.norm(rv, axis=0), np.linalg.norm(vv, axis=0)
+            sg = np.sum(rv * vv, axis=0) / (rn * vn)
+            ci = np.sum(lv * vv, axis=0) / (np.linalg.norm(lv, axis=0) * vn)
+            grav = np.trapezoid(sg / rn**2, tt)
+            inc = np.trapezoid(T / m * (1 - ci), tt)
+            imp = ve * math.log(m[0] / m[-1])
+            gain = vn[-1] - vn[0]
+            V = s.velocity
+            out.append({"start_s": a * s.time, "end_s": b * s.time, "impulse_mps": imp * V,
+                        "gravity_loss_mps": grav * V, "incidence_loss_mps": inc * V, "velocity_gain_mps": gain * V,
+                        "closure_mps": (imp - grav - inc - gain) * V})
+        z = r.y[:, -1].copy()
+    return out
+
+
+# -- route ---------------------------------------------------------------------------------
+@dataclass
+class Result3D(Result):
+    """Result of :func:`solve_3d` (SI): final mass [kg], final time [s], arcs, kind, bi-impulse
+    summary, losses per burn, continuation history (one row per thrust level attempted)."""
+
+    final_mass_kg: float = float("nan")
+    final_time_s: float = float("nan")
+    arcs: list[dict[str, Any]] = field(default_factory=list)
+    kind: str = ""
+    costate0_si: list[float] = field(default_factory=list)
+    bi_impulse: dict[str, float] = field(default_factory=dict)
+    losses: list[dict[str, float]] = field(default_factory=list)
+    verification: dict[str, Any] = field(default_factory=dict)
+    levels: dict[float, dict[str, Any]] = field(default_factory=dict)
+    alternatives: list[dict[str, Any]] = field(default_factory=list)
+    solution: Any = None
+
+    def summary_rows(self) -> list[tuple[str, str]]:
+        return [("final mass", f"{self.final_mass_kg:.2f} kg"), ("final time", f"{self.final_time_s:.1f} s"),
+                ("kind", self.kind)]
+
+
+def _sph_to_cart(q: np.ndarray) -> np.ndarray:
+    """(r, lon, lat, v, gamma, chi) -> (x, y, z, vx, vy, vz); chi the azimuth from east to north."""
+    r, lo, la, v, g, c = q
+    er = np.array([math.cos(la) * math.cos(lo), math.cos(la) * math.sin(lo), math.sin(la)])
+    ee = np.array([-math.sin(lo), math.cos(lo), 0.0])
+    en = np.array([-math.sin(la) * math.cos(lo), -math.sin(la) * math.sin(lo), math.cos(la)])
+    return np.concatenate([r * er, v * (math.sin(g) * er + math.cos(g) * (math.cos(c) * ee + math.sin(c) * en))])
+
+
+def costate_spherical(pb: Problem3D, lam_si: np.ndarray) -> dict[str, float]:
+    """The Cartesian SI costate at ignition in the thesis' spherical components (Tables 13, 15):
+    ``P = J^T lam`` with ``J = d cart / d (r, phi, psi, v, gamma, chi)`` at the ignition state;
+    units kg/km, kg/rad, kg/rad, kg/(km/s), kg/rad, kg/rad, kg/kg."""
+    r0, v0 = np.asarray(pb.r0, float), np.asarray(pb.v0, float)
+    rn, vn = float(np.linalg.norm(r0)), float(np.linalg.norm(v0))
+    lat = math.asin(r0[2] / rn)
+    lon = math.atan2(r0[1], r0[0])
+    er = r0 / rn
+    g = math.asin(float(er @ v0) / vn)
+    ee = np.array([-math.sin(lon), math.cos(lon), 0.0])
+    en = np.cross(er, ee)
+    c = math.atan2(float(en @ v0), float(ee @ v0))
+    q = np.array([rn, lon, lat, vn, g, c])
+    J = np.zeros((6, 6))
+    for i, h in enumerate([1.0, 1e-7, 1e-7, 1e-3, 1e-7, 1e-7]):
+        e = np.zeros(6)
+        e[i] = h
+        J[:, i] = (_sph_to_cart(q + e) - _sph_to_cart(q - e)) / (2 * h)
+    P = J.T @ np.asarray(lam_si, float)[:6]
+    return {"P_r_kg_per_km": P[0] * 1e3, "P_phi_kg_per_rad": P[1], "P_psi_kg_per_rad": P[2],
+            "P_v_kg_per_kmps": P[3] * 1e3, "P_gamma_kg_per_rad": P[4], "P_chi_kg_per_rad": P[5],
+            "P_m": float(lam_si[6])}
+
+
+def _describe(pb: Problem3D, sol: Solution3D) -> dict[str, Any]:
+    s = pb.scaling
+    return {"final_mass_kg": float(sol.zf[6] * s.mass), "final_time_s": float(sol.tf * s.time),
+            "durations_s": [float((b - a) * s.time) for a, b, _ in sol.arcs],
+            "costate0_si": [float(x) for x in sol.lam0 * pb.costate_units],
+            "costate0_thesis": costate_spherical(pb, sol.lam0 * pb.costate_units)}
+
+
+def _continue_from(pb: Problem3D, bi: BiImpulse3D, factor: float, record_levels: tuple[float, ...],
+                   step: float) -> dict[str, Any]:
+    """Shooting at ``factor`` x T from the bi-impulse guess, then the thrust continuation to T
+    in stages through ``record_levels``.  Returns ``{"sol", "levels", "history", "message"}``."""
+    from lawden.pmp import continuation
+
+    s = pb.scaling
+    T = pb.thrust
+
+    def thrust(par: float) -> float:  # geometric in the factor: factor -> 1 with equal relative steps
+        return T * factor ** (1.0 - par)
+
+    d1, d2 = bi.burn_durations(thrust(0.0), pb.v_e, pb.m0)  # eq. 140
+    ts0 = np.array([d1, d1 + bi.tof]) / s.time
+    y0 = np.concatenate([bi.costate0 / pb.costate_units, ts0, [(d1 + bi.tof + d2) / s.time]])
+
+    def solve_at(par: float, y: np.ndarray) -> Result:
+        sh = Shooting3D(pb, thrust(par))
+        sol = sh.solve(y)
+        r = Result(success=sol.success, message=sol.message, nfev=sol.nfev, nflows=sol.nflows,
+                   residual_norm=sol.residual_norm)
+        r.x = sh.pack(sol.lam0, sol.ts, sol.tf)  # type: ignore[attr-defined]
+        r.sol = sol  # type: ignore[attr-defined]
+        return r
+
+    def record(r: Result, par: float) -> dict[str, Any]:
+        sol = r.sol  # type: ignore[attr-defined]
+        row: dict[str, Any] = {"thrust_factor": float(thrust(par) / T), "bi_impulse_coast_s": bi.tof}
+        if sol.success:
+            row.update(_describe(pb, sol))
+        return row
+
+    out: dict[str, Any] = {"sol": None, "levels": {}, "history": [], "message": "", "nfev": 0}
+    stops = sorted({1.0 - math.log(lev) / math.log(factor) for lev in record_levels if 1.0 <= lev <= factor}
+                   | {0.0, 1.0})
+    y, p_cur, sol = y0, 0.0, None
+    for p_next in stops:
+        if sol is None:  # the starting level: direct shooting from the bi-impulse guess
+            r0 = solve_at(0.0, y)
+            out["history"].append({"param": 0.0, "success": r0.success, "residual_norm": r0.residual_norm,
+                                   "nfev": r0.nfev, **record(r0, 0.0)})
+            out["nfev"] += r0.nfev
+            if not r0.success:
+                out["message"] = f"shooting at {factor:g} x T from the bi-impulse guess failed: {r0.message}"
+                return out
+            sol, y = r0.sol, r0.x  # type: ignore[attr-defined]
+            if p_next != 0.0:
+                continue
+        if p_next > p_cur:
+            cr = continuation(solve_at, y, p_cur, p_next, step=step, step_min=1e-4, step_max=0.25,
+                              record=record, predictor="secant")
+            out["history"].extend(cr.history[1:])
+            out["nfev"] += cr.nfev
+            if not cr.success:
+                out["message"] = f"thrust continuation stopped: {cr.message}"
+                return out
+            sol, y = cr.solutions.sol, np.asarray(cr.x)
+        ok_l, kind_l, _ = verify_3d(pb, sol)
+        out["levels"][round(float(thrust(p_next) / T), 6)] = {**_describe(pb, sol), "kind": kind_l,
+                                                              "verified": ok_l, "losses": losses_3d(pb, sol)}
+        p_cur = p_next
+    out["sol"] = sol
+    out["message"] = "reached the nominal thrust"
+    return out
+
+
+def solve_3d(pb: Problem3D, factor: float = 40.0, record_levels: tuple[float, ...] = (40.0, 10.0),
+             step: float = 0.05, max_candidates: int = 3) -> Result3D:
+    """Bi-impulse NLP, shooting at ``factor`` x T from its guess, thrust-level continuation to T
+    (eq. 141, free final time, burn at ignition - coast - burn).
+
+    Every local optimum of the bi-impulse problem (:func:`bi_impulse_candidates_3d`) starts a
+    continuation; the verified solution of largest final mass at the nominal thrust is returned,
+    the others are in ``result.alternatives``.
+
+    Parameters
+    ----------
+    pb : Problem3D
+    factor : float
+        Initial thrust factor (the thesis: 40 in 3-D).
+    record_levels : tuple of float
+        Thrust factors at which the solution is kept in ``result.levels`` (Tables 13, 15 columns).
+    step : float
+        First continuation step in ``par = 1 - log(T_level / T) / log(factor)`` (0 -> 1).
+    max_candidates : int
+        Bi-impulse local optima tried.
+    """
+    res = Result3D()
+    cands = bi_impulse_candidates_3d(pb, max_candidates)
+    runs = []
+    for bi in cands:
+        run = _continue_from(pb, bi, factor, record_levels, step)
+        res.history.extend(run["history"])
+        res.nfev += run["nfev"]
+        ok, kind, checks = verify_3d(pb, run["sol"]) if run["sol"] is not None else (False, "", {})
+        runs.append((bi, run, ok, kind, checks))
+    good = [r for r in runs if r[2]]
+    pick = max(good, key=lambda r: r[1]["sol"].zf[6]) if good else runs[0]
+    bi, run, ok, kind, checks = pick
+    res.bi_impulse = {"final_mass_kg": cands[0].final_mass, "coast_s": cands[0].tof, "dv0_mps": cands[0].dv0,
+                      "dvf_mps": cands[0].dvf, "theta_deg": math.degrees(cands[0].theta),
+                      "costate0_si": [float(x) for x in cands[0].costate0],
+                      "candidates": [{"final_mass_kg": b.final_mass, "coast_s": b.tof} for b in cands],
+                      "used": {"final_mass_kg": bi.final_mass, "coast_s": bi.tof}}
+    res.alternatives = [
+        {"bi_impulse_coast_s": b.tof, "verified": o, "kind": k, "message": r["message"],
+         **(_describe(pb, r["sol"]) if r["sol"] is not None else {})}
+        for b, r, o, k, _ in runs if r is not run]
+    sol = run["sol"]
+    if sol is None:
+        res.status, res.message = Status.CONTINUATION_STOPPED, run["message"]
+        return res
+    s = pb.scaling
+    res.levels = run["levels"]
+    d = _describe(pb, sol)
+    res.final_mass_kg, res.final_time_s = d["final_mass_kg"], d["final_time_s"]
+    res.costate0_si = d["costate0_si"]
+    res.arcs = [{"kind": "burn" if u > 0.5 else "coast", "start_s": a * s.time, "end_s": b * s.time}
+                for a, b, u in sol.arcs]
+    res.kind = kind
+    res.losses = losses_3d(pb, sol)
+    res.verification = {k: [v, t, o] for k, (v, t, o) in checks.items()}
+    res.residual_norm = sol.residual_norm
+    res.solution = sol
+    res.success = ok
+    res.status = Status.CONVERGED if ok else Status.VERIFICATION_FAILED
+    res.message = f"{kind} verified" if ok else "verification failed: " + ", ".join(
+        k for k, (_, _, o) in checks.items() if not o)
+    return res

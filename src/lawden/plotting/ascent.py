@@ -1,0 +1,190 @@
+"""Upper-stage figures (Cerf 2012 Part 1, Fig. 7-11 and 13): trajectory and continuation path.
+
+:func:`plot_trajectory` draws altitude, speed, flight-path angle, thrust direction (with
+the throttle) and, when given, the switching function against time, burns shaded.
+:func:`plot_continuation` draws the final mass and the switching times (and any other
+recorded quantity: Hamiltonian, minimum altitude, final polar angle) against the
+continuation parameter, as Fig. 7, 8 and 11.
+
+matplotlib is imported inside the functions (optional ``[plot]`` extra); figures are
+built on :class:`matplotlib.figure.Figure` directly, so no GUI backend is needed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lawden.constants import R_EARTH_CERF
+from lawden.errors import InvalidInputError
+
+
+def _figure(n_rows: int, height: float = 2.0):
+    try:
+        from matplotlib.figure import Figure
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise ImportError("plotting needs matplotlib: pip install 'lawden[plot]'") from exc
+    fig = Figure(figsize=(7.0, height * n_rows + 0.6), layout="constrained")
+    axes = fig.subplots(n_rows, 1, sharex=True, squeeze=False)[:, 0]
+    return fig, axes
+
+
+def _burn_spans(t: np.ndarray, throttle: np.ndarray, arcs: Sequence[Mapping[str, Any]] | None):
+    if arcs:
+        return [(float(a["start_s"]), float(a["end_s"])) for a in arcs if a["kind"] == "burn"]
+    on = throttle > 0.5
+    spans, k = [], 0
+    while k < t.size:
+        if on[k]:
+            j = k
+            while j + 1 < t.size and on[j + 1]:
+                j += 1
+            spans.append((float(t[k]), float(t[j])))
+            k = j + 1
+        else:
+            k += 1
+    return spans
+
+
+def plot_trajectory(
+    trajectory: Any,
+    *,
+    switching: tuple[np.ndarray, np.ndarray] | None = None,
+    r_earth: float = R_EARTH_CERF,
+    title: str | None = None,
+    path: str | Path | None = None,
+):
+    """Time histories of an upper-stage flight.
+
+    Parameters
+    ----------
+    trajectory : object
+        With arrays ``t`` [s], ``r`` [m], ``v`` [m/s], ``gamma`` [rad], ``thrust_angle`` [rad]
+        (angle of the thrust from the velocity, nan on coasts) and ``throttle`` (0..1),
+        all of shape (n,), and optionally ``arcs`` (list of ``{kind, start_s, end_s}``),
+        e.g. a :class:`lawden.ascent.direct.DirectResult`.
+    switching : (t, psi), optional
+        Switching function samples (from the indirect solution); adds a fifth panel.
+    r_earth : float
+        Earth radius [m] for the altitude.
+    title : str, optional
+    path : str or Path, optional
+        Write the figure there (format from the suffix).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    try:
+        t = np.asarray(trajectory.t, dtype=float)
+        r = np.asarray(trajectory.r, dtype=float)
+        v = np.asarray(trajectory.v, dtype=float)
+        gamma = np.asarray(trajectory.gamma, dtype=float)
+        ang = np.asarray(trajectory.thrust_angle, dtype=float)
+        thr = np.asarray(trajectory.throttle, dtype=float)
+    except AttributeError as exc:
+        raise InvalidInputError("trajectory", type(trajectory).__name__, "an object with t, r, v, gamma, thrust_angle, throttle") from exc
+    if t.size < 2:
+        raise InvalidInputError("trajectory.t", t.size, "at least 2 samples")
+    n_rows = 5 if switching is not None else 4
+    fig, ax = _figure(n_rows)
+    ax[0].plot(t, (r - r_earth) / 1e3)
+    ax[0].set_ylabel("altitude [km]")
+    ax[1].plot(t, v / 1e3)
+    ax[1].set_ylabel("speed [km/s]")
+    ax[2].plot(t, np.degrees(gamma))
+    ax[2].set_ylabel("flight-path\nangle [deg]")
+    ax[3].plot(t, np.degrees(np.where(thr > 1e-3, ang, np.nan)), label="thrust angle")
+    ax[3].set_ylabel("thrust from\nvelocity [deg]")
+    tw = ax[3].twinx()
+    tw.plot(t, thr, color="0.5", lw=0.8, ls="--", label="throttle")
+    tw.set_ylabel("throttle")
+    tw.set_ylim(-0.05, 1.05)
+    if switching is not None:
+        ts, psi = (np.asarray(a, dtype=float) for a in switching)
+        ax[4].plot(ts, psi)
+        ax[4].axhline(0.0, color="k", lw=0.6)
+        ax[4].set_ylabel("switching\nfunction")
+    for a in ax:
+        for t0, t1 in _burn_spans(t, thr, getattr(trajectory, "arcs", None)):
+            a.axvspan(t0, t1, color="tab:orange", alpha=0.15, lw=0)
+        a.grid(True, lw=0.3)
+    ax[-1].set_xlabel("time [s]")
+    if title:
+        fig.suptitle(title)
+    if path is not None:
+        fig.savefig(path)
+    return fig
+
+
+def plot_continuation(
+    parameter: Sequence[float] | np.ndarray,
+    final_mass: Sequence[float] | np.ndarray,
+    switching_times: Sequence[Sequence[float]] | None = None,
+    *,
+    parameter_label: str = "final time [s]",
+    extra: Mapping[str, Sequence[float]] | None = None,
+    title: str | None = None,
+    path: str | Path | None = None,
+):
+    """Continuation path: final mass, switching times and extra quantities vs the parameter.
+
+    Parameters
+    ----------
+    parameter : array, shape (k,)
+        Continuation parameter at each accepted step (t_f [s], thrust level, lambda ...).
+    final_mass : array, shape (k,)
+        Final mass [kg] at each step.
+    switching_times : sequence of k sequences, optional
+        Switching times [s] of each step (their number may change along the path).
+    parameter_label : str
+    extra : mapping label -> array (k,), optional
+        More panels, e.g. ``{"Hamiltonian [kg/s]": H, "min altitude [km]": h}`` (Fig. 11).
+    title, path : see :func:`plot_trajectory`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    x = np.asarray(parameter, dtype=float)
+    mf = np.asarray(final_mass, dtype=float)
+    if x.ndim != 1 or x.size < 1 or mf.shape != x.shape:
+        raise InvalidInputError("final_mass", mf.shape, f"an array of shape {x.shape} like parameter")
+    extra = dict(extra or {})
+    for k, val in extra.items():
+        if np.shape(val) != x.shape:
+            raise InvalidInputError(f"extra[{k!r}]", np.shape(val), f"an array of shape {x.shape}")
+    if switching_times is not None and len(switching_times) != x.size:
+        raise InvalidInputError("switching_times", len(switching_times), f"{x.size} rows, one per step")
+    n_rows = 1 + (switching_times is not None) + len(extra)
+    fig, ax = _figure(n_rows, height=1.8)
+    ax[0].plot(x, mf, "o-", ms=3)
+    ax[0].set_ylabel("final mass [kg]")
+    row = 1
+    if switching_times is not None:
+        n_max = max((len(s) for s in switching_times), default=0)
+        for j in range(n_max):
+            y = np.array([s[j] if len(s) > j else np.nan for s in switching_times], dtype=float)
+            ax[row].plot(x, y, "o-", ms=3, label=f"switch {j + 1}")
+        ax[row].set_ylabel("switching\ntimes [s]")
+        if n_max:
+            ax[row].legend(fontsize="small")
+        row += 1
+    for label, val in extra.items():
+        ax[row].plot(x, np.asarray(val, dtype=float), "o-", ms=3)
+        ax[row].set_ylabel(label)
+        row += 1
+    for a in ax:
+        a.grid(True, lw=0.3)
+    ax[-1].set_xlabel(parameter_label)
+    if title:
+        fig.suptitle(title)
+    if path is not None:
+        fig.savefig(path)
+    return fig
+
+
+__all__ = ["plot_trajectory", "plot_continuation"]

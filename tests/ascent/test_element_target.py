@@ -1,0 +1,100 @@
+"""Orbit-element targets (Cerf 2012 eq. 15, 73): free injection point with transversality.
+
+References: the perigee-injection formulation of the 2-D issue (Table 8 row 1, t_f = 3183.2 s,
+independently reproduced final mass 21294.18 kg) and, for the elliptic target, the same
+problem with the injection true anomaly fixed and swept (a second formulation).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from lawden.ascent.element_target import (
+    OrbitElementsTarget,
+    solve_element_target,
+    solve_injection,
+    verify_element_solution,
+)
+from lawden.ascent.problem import UpperStageProblem
+from lawden.errors import InvalidInputError
+
+TF = 3183.2  # s, Table 8 row 1
+
+
+@pytest.fixture(scope="module")
+def sso():
+    return UpperStageProblem.cerf2012_sso(final_time=TF)
+
+
+@pytest.fixture(scope="module")
+def circular(sso):
+    return solve_element_target(sso, OrbitElementsTarget.circular(800e3))
+
+
+def _sweep_peak(problem, target, sol, nu0, d_deg=0.5):
+    """Fixed-injection masses at nu0 - d, nu0, nu0 + d and the vertex of the parabola."""
+    ms = []
+    for k in (-1, 0, 1):
+        s = solve_injection(problem, target, nu0 + k * math.radians(d_deg), sol, final_time=TF)
+        assert s.success
+        ms.append(float(s.zf[4] * s.scaled.M))
+    a, b, c = np.polyfit([-d_deg, 0.0, d_deg], ms, 2)
+    return ms, c - b * b / (4 * a), -b / (2 * a)
+
+
+def test_circular_target_as_elements_matches_perigee_injection(sso, circular):
+    from lawden.ascent.solve import solve
+
+    assert circular.success, circular.message
+    ref = solve(sso)
+    assert ref.success
+    assert circular.final_mass_kg == pytest.approx(ref.final_mass_kg, abs=0.1)
+    assert circular.final_mass_kg == pytest.approx(21294.18, abs=0.1)  # independent reproduction (issue 4)
+    assert circular.injection["polar_angle_deg"] == pytest.approx(ref.final_polar_angle_deg, abs=1e-3)
+    assert circular.injection["ecc"] < 1e-9
+
+
+def test_circular_target_equals_swept_injection_optimum(sso, circular):
+    tg = OrbitElementsTarget.circular(800e3)
+    nu0 = math.radians(circular.injection["polar_angle_deg"])  # argp = 0 for a circle: phi_f = nu
+    ms, peak, _ = _sweep_peak(sso, tg, circular.solution, nu0)
+    assert max(ms[0], ms[2]) < circular.final_mass_kg - 1.0  # +-0.5 deg costs > 1 kg
+    assert peak == pytest.approx(circular.final_mass_kg, abs=0.1)
+
+
+def test_elliptic_target_fixed_perigee_argument(sso):
+    tg = OrbitElementsTarget.perigee_apogee(800e3, 1500e3, argp_deg=180.0)
+    r = solve_element_target(sso, tg)
+    assert r.success, r.message
+    # re-propagation (DOP853) meets the target elements and the transversality condition
+    assert all(v[2] for v in r.verification.values())
+    assert r.verification["target_a_m"][0] < 1.0
+    assert r.injection["argp_deg"] == pytest.approx(-180.0, abs=1e-6) or r.injection["argp_deg"] == pytest.approx(
+        180.0, abs=1e-6)
+    # the injection point is optimized: 30.8 deg past perigee here, not at perigee
+    assert 20.0 < r.injection["nu_deg"] < 40.0
+    ms, peak, nu_peak = _sweep_peak(sso, tg, r.solution, math.radians(r.injection["nu_deg"]))
+    assert peak == pytest.approx(r.final_mass_kg, abs=0.1)
+    assert abs(nu_peak) < 0.05  # deg
+    assert r.final_mass_kg > max(ms[0], ms[2])
+
+
+def test_verifier_rejects_a_fixed_injection_solution(sso, circular):
+    tg = OrbitElementsTarget.circular(800e3)
+    nu = math.radians(circular.injection["polar_angle_deg"] + 1.0)
+    wrong = solve_injection(sso, tg, nu, circular.solution, final_time=TF)
+    assert wrong.success  # a valid solution of the fixed-injection problem ...
+    ok, checks, _ = verify_element_solution(wrong, tg)
+    assert not ok  # ... but not optimal for the free injection point
+    assert not checks["transversality_H0_kgps"][2]
+    assert checks["target_a_m"][2] and checks["target_ecc_vector"][2]
+
+
+def test_invalid_target():
+    with pytest.raises(InvalidInputError, match="ecc"):
+        OrbitElementsTarget(a=7e6, ecc=1.0)
+    with pytest.raises(InvalidInputError, match="apogee_altitude"):
+        OrbitElementsTarget.perigee_apogee(800e3, 500e3, 0.0)

@@ -1,0 +1,187 @@
+"""3-D transfer with plane change, Cerf 2012 §6.4 (Tables 13-16).
+
+From scratch: the 3-D bi-impulse NLP (every local optimum), the costate guess d m_f / d x0, the
+thrust-level continuation from 40 x T.  Tables' angle costates are per degree (like Tables 10
+and 12, see docs/design/ascent-beyond-thesis.md) and the thesis' azimuth chi is counted with
+the opposite sign, so |P_chi| is compared.  Table 13's x40 column is not reproducible (see
+test_table13_x40_column_is_not_reproducible).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from lawden.ascent.problem import UpperStageProblem
+from lawden.ascent.three_d import (
+    Problem3D,
+    Shooting3D,
+    Target3D,
+    bi_impulse_candidates_3d,
+    solve_3d,
+    verify_3d,
+)
+from lawden.errors import InvalidInputError
+
+KG, S, MPS = 2.0, 1.0, 2.0  # the issue's tolerances: final mass, durations, losses
+DEG = math.pi / 180
+
+
+def _pb(psi, chi):
+    return Problem3D.from_upper_stage(UpperStageProblem.cerf2012_sso(), psi_deg=psi, chi_deg=chi)
+
+
+@pytest.fixture(scope="module")
+def chi5():
+    pb = _pb(0.0, 5.0)
+    return pb, solve_3d(pb)
+
+
+@pytest.fixture(scope="module")
+def psi5():
+    pb = _pb(5.0, 0.0)
+    return pb, solve_3d(pb)
+
+
+def _check_level(level, mass, durations, losses=None):
+    assert level["verified"]
+    assert level["final_mass_kg"] == pytest.approx(mass, abs=KG)
+    for d, ref in zip(level["durations_s"], durations, strict=True):
+        assert d == pytest.approx(ref, abs=S)
+    if losses is not None:
+        got = [(b["impulse_mps"], b["gravity_loss_mps"], b["incidence_loss_mps"]) for b in level["losses"]]
+        for g, ref in zip(got, losses, strict=True):
+            assert g == pytest.approx(ref, abs=MPS)
+        assert all(abs(b["closure_mps"]) < 0.05 for b in level["losses"])  # budget closes
+
+
+def _check_costate(c, P_r, P_psi_deg, P_v, P_g_deg, P_chi_deg, P_m, rel=0.01):
+    assert c["P_r_kg_per_km"] == pytest.approx(P_r, rel=rel)
+    assert c["P_psi_kg_per_rad"] * DEG == pytest.approx(P_psi_deg, rel=rel)
+    assert c["P_v_kg_per_kmps"] == pytest.approx(P_v, rel=rel)
+    assert c["P_gamma_kg_per_rad"] * DEG == pytest.approx(P_g_deg, rel=rel)
+    assert abs(c["P_chi_kg_per_rad"]) * DEG == pytest.approx(abs(P_chi_deg), rel=rel)
+    assert c["P_m"] == pytest.approx(P_m, abs=1e-4)
+    assert abs(c["P_phi_kg_per_rad"]) < 1e-3  # rotation symmetry about the target normal
+
+
+@pytest.mark.slow
+def test_table13_14_out_of_plane_velocity(chi5):
+    pb, r = chi5
+    assert r.success, r.message
+    bi = r.bi_impulse
+    assert bi["final_mass_kg"] == pytest.approx(21765.07, abs=KG)
+    assert bi["dv0_mps"] == pytest.approx(2504.0, abs=MPS)
+    assert bi["dvf_mps"] == pytest.approx(181.6, abs=MPS)
+    assert bi["coast_s"] == pytest.approx(2296.8, abs=3.0)  # flat valley, see test below
+    _check_level(r.levels[10.0], 21780.91, (42.6, 2533.8, 2.2), [(2510.6, 8.5, 59.9), (172.0, 0.0, 4.1)])
+    _check_level(r.levels[1.0], 21716.7, (384.3, 3675.6, 64.0), [(2194.7, -272.8, 66.2), (500.7, 0.5, 12.3)])
+    assert r.final_mass_kg == pytest.approx(21716.7, abs=KG)
+    # like Table 10 x1 in 2-D, the x1 column imposes the burn at ignition (S < 0 at t0)
+    assert r.kind == "structure-constrained"
+    _check_costate(r.levels[1.0]["costate0_thesis"], 5.7701, -70.085, 4647.2, -16.197, 149.761, 0.54360)
+    _check_costate(r.levels[10.0]["costate0_thesis"], 5.7378, -61.044, 4767.3, -6.750, 124.670, 0.54431)
+
+
+@pytest.mark.slow
+def test_p_psi_changes_sign_along_the_continuation(chi5):
+    pb, r = chi5
+    rows = [h for h in r.history if h.get("success") and "costate0_thesis" in h]
+    p_psi = [h["costate0_thesis"]["P_psi_kg_per_rad"] for h in rows]
+    assert p_psi[0] > 0 > p_psi[-1]  # Table 13: +107 kg/deg at 40 x T, -70 at 1 x T
+    assert any(h["thrust_factor"] < 40 for h in rows if h["costate0_thesis"]["P_psi_kg_per_rad"] > 0)
+
+
+@pytest.mark.slow
+def test_table13_x40_column_is_not_reproducible(chi5):
+    """At 40 x T the free-final-time stationary point is 21770.41 kg at 2422.0 s (a maximum of
+    m_f(t_f)); at the printed t_f = 2461.3 s the fixed-t_f optimum is lower still, far from the
+    printed 21781.82 kg (whose own impulses, 2509.7 + 173.8 m/s, imply 21775.3 kg)."""
+    pb, r = chi5
+    lev = r.levels[40.0]
+    assert lev["verified"]
+    assert lev["final_mass_kg"] == pytest.approx(21770.41, abs=0.05)
+    assert lev["final_time_s"] == pytest.approx(2422.0, abs=0.5)
+    from lawden.pmp import continuation
+    from lawden.results import Result
+
+    s = pb.scaling
+    T40 = 40 * pb.thrust
+    sol40 = Shooting3D(pb, T40).solve(np.concatenate([np.asarray(lev["costate0_si"]) / pb.costate_units,
+                                                      np.cumsum(lev["durations_s"][:2]) / s.time,
+                                                      [lev["final_time_s"] / s.time]]))
+    assert sol40.success
+
+    def at(tf, y):
+        so = Shooting3D(pb, T40, tf=tf / s.time).solve(y)
+        out = Result(success=so.success, message=so.message)
+        out.x = np.concatenate([so.lam0, so.ts])
+        out.m = so.zf[6] * s.mass
+        return out
+
+    cr = continuation(at, np.concatenate([sol40.lam0, sol40.ts]), lev["final_time_s"], 2461.3, step=10.0,
+                      record=lambda o, p: {"m": o.m})
+    assert cr.success
+    m_thesis_tf = cr.history[-1]["m"]
+    assert m_thesis_tf < lev["final_mass_kg"]
+    assert m_thesis_tf < 21781.82 - 10.0
+    assert 21765.07 * 0 + 40000 * math.exp(-(2509.7 + 173.8) / pb.v_e) == pytest.approx(21775.3, abs=0.5)
+
+
+@pytest.mark.slow
+def test_table15_16_out_of_plane_position(psi5):
+    pb, r = psi5
+    assert r.success, r.message
+    bi = r.bi_impulse
+    assert bi["final_mass_kg"] == pytest.approx(20092.70, abs=KG)
+    assert bi["dv0_mps"] == pytest.approx(2303.2, abs=MPS)
+    assert bi["dvf_mps"] == pytest.approx(735.2, abs=MPS)
+    # two bi-impulse local optima; the thesis' continuation (and the best x1) is on the second
+    assert [c["coast_s"] for c in bi["candidates"]] == [pytest.approx(1419.0, abs=1.0),
+                                                          pytest.approx(3892.4, abs=1.0)]
+    assert r.bi_impulse["used"]["coast_s"] == pytest.approx(3892.4, abs=1.0)
+    _check_level(r.levels[40.0], 19639.36, (10.4, 3885.0, 2.1), [(2434.8, -2.3, 108.5), (706.0, 0.0, 402.5)])
+    _check_level(r.levels[10.0], 19752.17, (41.2, 3862.0, 8.4), [(2405.1, -10.7, 90.0), (708.9, 0.0, 395.3)])
+    _check_level(r.levels[1.0], 20531.1, (377.5, 3515.1, 99.8), [(2144.7, -281.6, 25.0), (798.5, 9.0, 301.3)])
+    _check_costate(r.levels[1.0]["costate0_thesis"], 4.2308, -475.626, 4305.8, -47.431, 25.6049, 0.52351)
+    # the continuation from the first bi-impulse optimum ends on a solution the verifier rejects
+    (alt,) = r.alternatives
+    assert not alt["verified"] and alt["final_mass_kg"] < r.final_mass_kg - 1000.0
+
+
+@pytest.mark.slow
+def test_verifier_rejects_a_perturbed_solution(chi5):
+    pb, r = chi5
+    sol = r.solution
+    ok, _, _ = verify_3d(pb, sol)
+    assert ok
+    lam = sol.lam0.copy()
+    lam[5] *= 1.001
+    bad = dataclasses.replace(sol, lam0=lam)  # zf no longer the flow of z0
+    ok, _, checks = verify_3d(pb, bad)
+    assert not ok and not checks["final_state"][2]
+
+
+def test_bi_impulse_flat_valley_and_candidates():
+    """The printed bi-impulse coast of Table 13 (2296.8 s) is 2 s from the NLP optimum: the
+    valley is flat, the best mass at that coast is within 0.02 kg."""
+    from lawden.ascent.three_d import _mf
+
+    pb = _pb(0.0, 5.0)
+    (best,) = bi_impulse_candidates_3d(pb, max_candidates=1)
+    from scipy.optimize import minimize_scalar
+
+    r0, v0 = np.asarray(pb.r0), np.asarray(pb.v0)
+    m = -minimize_scalar(lambda th: -_mf(pb, r0, v0, pb.m0, th, 2296.8), bounds=(best.theta - 0.1, best.theta + 0.1),
+                         method="bounded").fun
+    assert best.final_mass - 0.02 < m <= best.final_mass + 1e-6
+
+
+def test_invalid_inputs():
+    with pytest.raises(InvalidInputError, match="ecc"):
+        Target3D(a=7e6, ecc=1.2)
+    with pytest.raises(InvalidInputError, match="m0"):
+        Problem3D((7e6, 0, 0), (0, 7e3, 0), -1.0, 1e5, 4e3, Target3D(a=7.2e6))
