@@ -6,7 +6,8 @@ worker do.  Printed per back-end, through the public API ``lawden.orbits.lambert
 ``lamberthub.izzo2015``):
 
 * cold: time to import the module and finish the first solve (numba compiles there), and
-  the whole subprocess wall time including interpreter start;
+  the wall time from launching the subprocess to the end of its first solve (interpreter
+  start, numpy and lawden imports included: what a CLI call or a pytest worker pays);
 * warm: per-call time of further solves (a 0-revolution transfer, Curtis Ex. 5.2, and the
   high branch of a 2-revolution one), best of 5 batches;
 
@@ -51,6 +52,7 @@ ra = np.array([7.0e6, 1.0e5, 3.0e5]); rb = np.array([-2.0e6, 8.0e6, 5.0e5])
 mu = 3.986e14
 solve(r1, r2, 3600.0, mu, 0, True)
 t_first = time.perf_counter()
+wall_first = time.time() - float(sys.argv[2])
 solve(ra, rb, 40000.0, mu, 2, False)
 t_second = time.perf_counter()
 
@@ -66,7 +68,7 @@ def per_call(fn, n):
 warm0 = per_call(lambda: solve(r1, r2, 3600.0, mu, 0, True), 2000)
 warm2 = per_call(lambda: solve(ra, rb, 40000.0, mu, 2, False), 2000)
 print(json.dumps(dict(import_s=t_import - t_np, first_s=t_first - t_import,
-                      cold_s=t_first - t_np, second_s=t_second - t_first,
+                      cold_s=t_first - t_np, second_s=t_second - t_first, wall_s=wall_first,
                       warm0_s=warm0, warm2_s=warm2)))
 """
 
@@ -74,13 +76,13 @@ MODES = ["api-izzo", "api-lamberthub", "kernel-izzo", "kernel-lamberthub"]
 
 
 def run(mode: str) -> dict:
-    t = time.perf_counter()
     out = subprocess.run(
-        [sys.executable, "-c", CHILD, mode], capture_output=True, text=True, check=True
+        [sys.executable, "-c", CHILD, mode, repr(time.time())],
+        capture_output=True,
+        text=True,
+        check=True,
     )
-    res = json.loads(out.stdout.strip().splitlines()[-1])
-    res["wall_s"] = time.perf_counter() - t
-    return res
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def main() -> None:
@@ -93,20 +95,20 @@ def main() -> None:
         return statistics.median(r[key] for r in res[mode])
 
     print(f"Lambert cold/warm, {args.repeat} fresh process(es) each, median  (python {sys.version.split()[0]})")
-    hdr = f"{'back-end':<20}{'import':>10}{'1st solve':>11}{'cold':>10}{'proc wall':>11}{'warm M=0':>11}{'warm M=2':>11}"
+    hdr = f"{'back-end':<20}{'import':>10}{'1st solve':>11}{'cold':>10}{'launch->1st':>12}{'warm M=0':>11}{'warm M=2':>11}"
     print(hdr)
     print("-" * len(hdr))
     for m in MODES:
         print(
             f"{m:<20}{med(m, 'import_s'):>9.3f}s{med(m, 'first_s'):>10.4f}s{med(m, 'cold_s'):>9.3f}s"
-            f"{med(m, 'wall_s'):>10.2f}s{med(m, 'warm0_s') * 1e6:>9.1f}us{med(m, 'warm2_s') * 1e6:>9.1f}us"
+            f"{med(m, 'wall_s'):>11.2f}s{med(m, 'warm0_s') * 1e6:>9.1f}us{med(m, 'warm2_s') * 1e6:>9.1f}us"
         )
     print()
     for kind in ("api", "kernel"):
         a, b = f"{kind}-lamberthub", f"{kind}-izzo"
         print(
             f"{kind:<7} lamberthub / lawden izzo2015:  cold x{med(a, 'cold_s') / med(b, 'cold_s'):.0f}"
-            f"  (process wall x{med(a, 'wall_s') / med(b, 'wall_s'):.1f}),"
+            f"  (launch to 1st solve x{med(a, 'wall_s') / med(b, 'wall_s'):.1f}),"
             f"  warm M=0 x{med(a, 'warm0_s') / med(b, 'warm0_s'):.2f},"
             f"  warm M=2 x{med(a, 'warm2_s') / med(b, 'warm2_s'):.2f}"
         )

@@ -128,7 +128,7 @@ def test_table13_x40_column_is_not_reproducible(chi5):
     m_thesis_tf = cr.history[-1]["m"]
     assert m_thesis_tf < lev["final_mass_kg"]
     assert m_thesis_tf < 21781.82 - 10.0
-    assert 21765.07 * 0 + 40000 * math.exp(-(2509.7 + 173.8) / pb.v_e) == pytest.approx(21775.3, abs=0.5)
+    assert pb.m0 * math.exp(-(2509.7 + 173.8) / pb.v_e) == pytest.approx(21775.3, abs=0.5)
 
 
 @pytest.mark.slow
@@ -185,3 +185,24 @@ def test_invalid_inputs():
         Target3D(a=7e6, ecc=1.2)
     with pytest.raises(InvalidInputError, match="m0"):
         Problem3D((7e6, 0, 0), (0, 7e3, 0), -1.0, 1e5, 4e3, Target3D(a=7.2e6))
+
+
+@pytest.mark.slow
+def test_target_inclination_and_node_coplanar_limit():
+    """A 3-D target with inclination 5 deg and node at the ignition point contains the initial
+    orbit of the chi = 5 deg case: the 3-D route must give the 2-D optimum (Table 10 bi-impulse
+    22099.0 kg, x1 column 22103.7 kg at 4121.4 s, 380.8 / 3682.7 / 57.9 s, structure-constrained,
+    as reproduced by the 2-D direct method in tests/ascent/test_direct.py), i.e. 387 kg above
+    Table 13's plane-change result (§6.4.1)."""
+    p2 = UpperStageProblem.cerf2012_sso()
+    tg = Target3D(a=p2.target.r_f, inc=5 * DEG, raan=0.0)
+    pb = Problem3D.from_upper_stage(p2, psi_deg=0.0, chi_deg=5.0, target=tg)
+    r = solve_3d(pb, record_levels=())
+    assert r.success, r.message
+    assert r.bi_impulse["final_mass_kg"] == pytest.approx(22099.0, abs=0.2)
+    assert r.final_mass_kg == pytest.approx(22103.7, abs=0.2)
+    assert r.final_time_s == pytest.approx(4121.4, abs=0.5)
+    for a, ref in zip(r.arcs, (380.8, 3682.7, 57.9), strict=True):
+        assert a["end_s"] - a["start_s"] == pytest.approx(ref, abs=0.5)
+    assert r.kind == "structure-constrained"
+    assert r.verification["target_plane_rad"][0] < 1e-9

@@ -131,3 +131,15 @@ def test_lower_bound_is_valid(cerf_campaign):
     fin = np.isfinite(best)
     assert fin.sum() > 500
     assert np.median(best[fin] - lb[fin]) < 1.0  # and it is tight (m/s)
+
+
+def test_elliptic_transfer_kernel():
+    """Circle -> coaxial ellipse: reduces to the Hohmann kernel for a circular drift, and a drift
+    ellipse with its apogee on the departure circle needs a single burn (vis-viva)."""
+    from lawden.debris.elliptic import circle_to_ellipse_dv
+
+    assert circle_to_ellipse_dv(7128.5e3, 1.70, 7020e3, 7020e3, 1.72, MU_EARTH) == pytest.approx(
+        hohmann_combined_dv(7128.5e3, 7020e3, 1.70, 1.72, MU_EARTH), abs=1e-9)
+    r1, r_p = 7128.5e3, 6912e3
+    one_burn = math.sqrt(MU_EARTH / r1) - math.sqrt(MU_EARTH * (2 / r1 - 2 / (r1 + r_p)))
+    assert circle_to_ellipse_dv(r1, 1.7, r_p, r1, 1.7, MU_EARTH) == pytest.approx(one_burn, abs=1e-9)

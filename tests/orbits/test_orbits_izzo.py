@@ -4,6 +4,7 @@ and the cross-check against lamberthub's numba implementation."""
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -45,6 +46,20 @@ def test_battin_series_and_lancaster_are_the_same_function(lam, monkeypatch):
     battin = [izzo.tof_equation(x, lam, 0) for x in xs]
     # measured 5.4e-13 at lam = 0.999, where T ~ 2e-3 and eta = y - lam x cancels
     np.testing.assert_allclose(battin, lancaster, rtol=1e-12, atol=0)
+
+
+def test_hypergeometric_series_against_exact_rational_sum():
+    """2F1(3, 1; 5/2; z) of eq. 20 (Horner on 4 + ln(2^-56)/ln|z| coefficients) against its
+    first 90 terms summed exactly in rational arithmetic (the tail is below 1e-27 for
+    |z| <= 0.45): within 4 ulp over the range met in the Battin zone (measured 1.5e-16)."""
+    for z in np.linspace(-0.45, 0.45, 13):
+        z = float(z)
+        zf, c, total, zn = Fraction(z), Fraction(1), Fraction(1), Fraction(1)
+        for k in range(90):
+            c = c * (3 + k) / (Fraction(5, 2) + k)
+            zn *= zf
+            total += c * zn
+        assert abs(Fraction(izzo._hyp2f1b(z)) - total) / total < 4 * 2.0**-52
 
 
 def _tof_eq18_longdouble(x, lam):

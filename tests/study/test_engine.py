@@ -217,3 +217,21 @@ def test_unpicklable_warm_state_means_cold_next_case(study_file, tmp_path):
         res = run_study(s, tmp_path / "r.csv", ex, runner=UnpicklableWarm())
     assert res.success and len(res.rows) == 20
     assert not any(r["warm"] for r in res.rows)
+
+
+def test_dask_executor_arguments_and_missing_extra():
+    import importlib.util
+
+    from lawden.errors import InvalidInputError
+    from lawden.study import dask_executor
+
+    with pytest.raises(InvalidInputError, match="scheduler"):
+        with dask_executor():
+            pass
+    with pytest.raises(InvalidInputError, match="scheduler"):
+        with dask_executor(scheduler="tcp://127.0.0.1:1", local_cluster=2):
+            pass
+    if importlib.util.find_spec("distributed") is None:
+        with pytest.raises(ImportError, match=r"\[dask\] extra"):
+            with dask_executor(local_cluster=2):
+                pass

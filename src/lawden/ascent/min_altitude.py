@@ -314,7 +314,10 @@ def solve_min_altitude(problem, h_min: float | None = None, start=None) -> MinAl
     h_min : float, optional
         Minimum altitude [m]; default ``problem.limits.min_altitude``.
     start : UpperStageResult, optional
-        A verified solution to start from; default ``lawden.ascent.solve.solve(problem)``.
+        A verified solution to start from; default ``lawden.ascent.solve.solve(problem)``: with
+        ``"optimal"`` its best acceptable solution (lowest point exactly h_min), with a fixed
+        final time possibly a verified extremal that violates the limit (it dives below h_min);
+        the touch point is placed at its lowest point either way.
     """
     from dataclasses import replace
 
@@ -328,7 +331,8 @@ def solve_min_altitude(problem, h_min: float | None = None, start=None) -> MinAl
         lim = replace(problem.limits, min_altitude=h_min) if problem.limits else Limits(min_altitude=h_min)
         start = solve(replace(problem, limits=lim))
     out = MinAltitudeResult(history=list(getattr(start, "history", [])))
-    if not getattr(start, "success", False) or start.solution is None:
+    verified = bool(getattr(start, "success", False) or (getattr(start, "verification", None) or {}).get("ok"))
+    if not verified or getattr(start, "solution", None) is None:
         out.status, out.message = Status.CONTINUATION_STOPPED, f"no starting solution: {getattr(start, 'message', '')}"
         return out
     sol0: ShootingSolution = start.solution
@@ -340,7 +344,8 @@ def solve_min_altitude(problem, h_min: float | None = None, start=None) -> MinAl
     if not free and abs(float(problem.final_time) / s.tau - sol0.structure.tf) > 1e-9:
         raise InvalidInputError("start", start, "a solution at the problem's final time")
     # the unconstrained start already satisfies the constraint strictly and is optimal: done
-    if start.min_altitude_km * 1e3 > h_min + TOL_ALT and (not free or abs(start.hamiltonian) < TOL_H):
+    if (start.success and start.min_altitude_km * 1e3 > h_min + TOL_ALT
+            and (not free or abs(start.hamiltonian) < TOL_H)):
         out.final_mass_kg, out.final_time_s = start.final_mass_kg, start.final_time_s
         out.min_altitude_km, out.arcs, out.kind = start.min_altitude_km, start.arcs, "extremal"
         out.success, out.status, out.message = True, Status.CONVERGED, "constraint inactive: unconstrained extremal"

@@ -13,6 +13,7 @@ from lawden import __version__
 from lawden.cli import ascent as _ascent
 from lawden.cli import debris as _debris
 from lawden.cli import lowthrust as _lowthrust
+from lawden.cli.sweep import sweep as _sweep
 from lawden.errors import LawdenError
 
 app = typer.Typer(
@@ -25,6 +26,7 @@ app = typer.Typer(
 app.add_typer(_ascent.app, name="ascent", help="Launcher upper stage: minimum-propellant flight to orbit.")
 app.add_typer(_lowthrust.app, name="lowthrust", help="Low-thrust transfers, unified element-based formulation.")
 app.add_typer(_debris.app, name="debris", help="Multiple space debris collecting mission planner.")
+app.command("sweep", help="Parameter study: one CSV row per case, resumable; process pool or Dask.")(_sweep)
 
 
 def _version_callback(value: bool) -> None:

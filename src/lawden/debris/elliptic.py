@@ -85,8 +85,8 @@ def elliptic_pair_optimum(model, i: int, j: int, T0: float, t_dep: float = 0.0, 
                 cons.append({"type": "eq", "fun": lambda x: x[1] - x[0]})
             bnds = [(lo / scale, hi / scale), (lo / scale, hi / scale),
                     (min(I_i, I_j) - np.radians(1.0), max(I_i, I_j) + np.radians(1.0))]
-            for a0 in np.linspace(lo, hi, 9):
-                for de in ((0.0, 20e3, 60e3) if not circular else (0.0,)):
+            for a0 in np.linspace(lo, hi, 5):
+                for de in ((0.0, 40e3) if not circular else (0.0,)):
                     for inc0 in (I_i, I_j):
                         x0 = np.array([max(a0 - de, lo) / scale, min(a0 + de, hi) / scale, inc0])
                         try:

@@ -58,7 +58,7 @@ class ElementKernel:
                     outs.append(dt[[i] + idx])
         self.n = n
         self.nf = nf
-        self.cf = CFunc(outs, list(s))
+        self.cf = CFunc(outs, list(s), compact_mode=True)
 
     def __call__(self, s, pars):
         n, nf = self.n, self.nf
@@ -203,7 +203,8 @@ class SymbolicReference:
         self.system = system
         rhs = system.rhs_full() if full else system.rhs
         v = system.variables
-        self.cf = CFunc([*rhs, *[hy.diff(e, x) for e in rhs for x in v], system.hamiltonian], v)
+        self.cf = CFunc([*rhs, *[hy.diff(e, x) for e in rhs for x in v], system.hamiltonian], v,
+                        compact_mode=True)
         self.d = system.dim
 
     @cached_property
@@ -213,7 +214,7 @@ class SymbolicReference:
         psi = self.system.psi
         outs = [psi] + [hy.diff(psi, x) for x in [*s, *lam]]
         outs += [hy.diff(hy.diff(psi, a), b) for a in [*s, *lam] for b in [*s, *lam]]
-        return CFunc(outs, v)
+        return CFunc(outs, v, compact_mode=True)
 
     def __call__(self, y, pars):
         out = self.cf(y, pars)

@@ -18,7 +18,7 @@ from lawden.results import Result, Status
 
 log = logging.getLogger(__name__)
 
-__all__ = ["LowThrustResult", "solve_energy", "solve_fuel", "solve_time", "thrust_ladder", "solve",
+__all__ = ["LowThrustResult", "solve_energy", "solve_fuel", "solve_time", "thrust_ladder", "solve", "solve_case", "random_costate",
            "default_costate"]
 
 _TRANSCRIPTIONS: dict = {}
@@ -262,11 +262,15 @@ def _tf_guess(problem: LowThrustProblem) -> float:
 
 
 def thrust_ladder(problem: LowThrustProblem, T_end: float, y0, *, elements="mee", tol=1e-12,
-                  step=0.15, step_min=1e-3, step_max=0.3, callback=None, jac="fd") -> LowThrustResult:
+                  step=0.1, step_min=1e-3, step_max=0.2, callback=None, jac="fd",
+                  max_tf_jump: float = 0.02) -> LowThrustResult:
     """Minimum-time continuation on the thrust level, in log T, from ``problem.T_max`` to ``T_end``.
 
     Warm start by secant extrapolation of the two last solutions (in log T); the step is
-    halved on failure and grown by 1.5 on success.  ``y0`` solves the first level.
+    halved on failure and grown by 1.5 on success.  A converged step whose final time
+    deviates from the secant prediction by more than ``max_tf_jump`` (relative) is treated
+    as a failure: it has jumped to another extremal (measured on GTO -> GEO: tf T jumps
+    from ~850 h N to ~1090 h N with steps of 0.3 in log T).  ``y0`` solves the first level.
     """
     t = _time.perf_counter()
     x0 = math.log(problem.T_max)
@@ -282,15 +286,26 @@ def thrust_ladder(problem: LowThrustProblem, T_end: float, y0, *, elements="mee"
     while sgn * (x1 - x) > 1e-12:
         xn = x + sgn * min(h, abs(x1 - x))
         if len(pts) >= 2:
+            # secant on (p0, log tf) in log T: tf ~ 1/T makes log tf nearly linear
             (xa, ya), (xb, yb) = pts[-2], pts[-1]
-            yg = yb + (yb - ya) * (xn - xb) / (xb - xa)
+            wa, wb = np.r_[ya[:-1], math.log(ya[-1])], np.r_[yb[:-1], math.log(yb[-1])]
+            wg = wb + (wb - wa) * (xn - xb) / (xb - xa)
+            yg = np.r_[wg[:-1], math.exp(wg[-1])]
         else:
-            yg = pts[-1][1]
+            yg = pts[-1][1] * np.r_[np.ones(pts[-1][1].size - 1), math.exp(x - xn)]
         pb = problem.with_thrust(math.exp(xn)).with_tof(None)
         trn = transcription(pb, elements, "time", False, tol)
         sol = newton(trn, yg, 1.0, method="hybr", maxfev=60, jac=jac)
         row = {"T_max": math.exp(xn), "success": sol["success"], "residual_norm": sol["residual_norm"],
                "nfev": sol["nfev"], "tf_h": float(sol["x"][-1] * trn.scaling.time / 3600.0)}
+        if sol["success"] and len(pts) >= 2:
+            # stay on the branch: the converged tf must be close to the secant prediction
+            # (other extremals, with more revolutions and a larger tf, are nearby)
+            dev = abs(sol["x"][-1] - yg[-1]) / abs(yg[-1])
+            row["tf_deviation"] = dev
+            if dev > max_tf_jump:
+                sol["success"] = False
+                row["success"] = False
         hist.append(row)
         log.info("thrust ladder %s", row)
         if callback is not None and callback(row):
@@ -322,3 +337,31 @@ def solve(problem: LowThrustProblem, objective="fuel", elements="cartesian", **k
     if objective == "time":
         return solve_time(problem, elements, **kw)
     raise InvalidInputError("objective", objective, "'time', 'energy' or 'fuel'")
+
+
+def random_costate(n: int, rng) -> np.ndarray:
+    """A random engine costate: U(-1, 1) for the state, -0.1 U(0, 1) for the mass."""
+    p0 = rng.uniform(-1.0, 1.0, n + 1)
+    p0[-1] = -0.1 * abs(p0[-1])
+    return p0
+
+
+def solve_case(case, objective: str, elements: str):
+    """Solve a :class:`lawden.lowthrust.case.LowThrustCase`; returns (result, transcription)."""
+    pb = case.problem
+    rng = np.random.default_rng(case.seed)
+    if objective == "time":
+        res = solve_time(pb, elements, T_start=case.T_start, seed=case.seed)
+        tr = transcription(pb.with_tof(None) if case.T_start is None else
+                           pb.with_thrust(pb.T_max).with_tof(None), elements, "time")
+        return res, tr
+    energy = None
+    for _ in range(10):
+        tr0 = transcription(pb, elements, "energy")
+        energy = solve_energy(pb, elements, random_costate(tr0.n, rng))
+        if energy.success:
+            break
+    if objective == "energy":
+        return energy, transcription(pb, elements, "energy")
+    res = solve_fuel(pb, elements, energy=energy)
+    return res, transcription(pb, elements, "fuel", res.eps == 0.0)

@@ -38,13 +38,14 @@ __all__ = ["PMPSystem", "CFunc", "OBJECTIVES", "P_MU", "P_T", "P_C", "P_EPS", "P
 OBJECTIVES = ("time", "energy", "fuel")
 P_MU, P_T, P_C, P_EPS, P_U = 0, 1, 2, 3, 4
 NPARS = 5
+_SYSTEMS: dict = {}  # one symbolic system (and its compiled integrators) per configuration
 
 
 class CFunc:
     """A compiled heyoka function that accepts the full parameter vector (sliced to its needs)."""
 
-    def __init__(self, outs, variables):
-        self.cf = hy.cfunc(outs, variables)
+    def __init__(self, outs, variables, compact_mode: bool = False):
+        self.cf = hy.cfunc(outs, variables, compact_mode=compact_mode)
         self.np = self.cf.nparams
 
     def __call__(self, y, pars):
@@ -82,7 +83,11 @@ class PMPSystem:
             raise InvalidInputError("objective", objective, "one of " + ", ".join(OBJECTIVES))
         if bang_bang and objective != "fuel":
             raise InvalidInputError("bang_bang", bang_bang, "False unless objective is 'fuel'")
-        return cls(_el.get(elements), objective, tuple(perturbations), bool(bang_bang))
+        key = (_el.get(elements), objective, tuple(perturbations), bool(bang_bang))
+        sys_ = _SYSTEMS.get(key)
+        if sys_ is None:
+            sys_ = _SYSTEMS[key] = cls(*key)
+        return sys_
 
     # -- symbols ------------------------------------------------------------
     @cached_property

@@ -11,10 +11,11 @@ Mechanics and Dynamical Astronomy* 121 (2015) 1-15, written from the paper's equ
   ``psi`` of eq. 17), replaced near the parabola ``x = 1`` by Battin's hypergeometric series
   (eq. 20) where eq. 18 loses digits to cancellation;
 * its analytical derivatives ``T', T'', T'''`` (eq. 22);
-* the initial guesses (eq. 30 for ``M = 0``, with the middle interval in its corrected,
-  continuous form ``x0 = (T/T00)^(ln 2 / ln(T1/T00)) - 1`` that meets the two others at
-  ``T00`` and ``T1``; eq. 31 for the two ``M > 0`` roots), with ``T00`` of eq. 19 and ``T1``
-  of eq. 21;
+* the initial guesses (eq. 30 for ``M = 0``, eq. 31 for the two ``M > 0`` roots), with
+  ``T00`` of eq. 19 and ``T1`` of eq. 21; on ``T1 < T < T00`` the continuous form
+  ``x0 = (T/T00)^(ln 2 / ln(T1/T00)) - 1``, equal to 0 at ``T00`` and 1 at ``T1`` where it
+  meets the two other pieces (the form ``(T00/T)^log2(T1/T00) - 1`` found in several
+  implementations does not reach 1 at ``T1``; see poliastro issue 1362);
 * Householder's third-order iteration on ``T(x) - T*`` (p. 12) and Halley's iteration on
   ``T'(x) = 0`` for the minimum time ``T_min`` of an ``M``-revolution transfer, which sets the
   largest feasible revolution count (Algorithm 2);
@@ -22,15 +23,19 @@ Mechanics and Dynamical Astronomy* 121 (2015) 1-15, written from the paper's equ
 
 Everything inside the iteration is a Python ``float``; no numpy, no compilation, so the first
 call costs the same as every other one (tens of microseconds, see ``benchmarks/lambert.py``).
-Departures from the paper, each explained where it is coded: ``psi`` is taken from ``atan2``
-of its sine and cosine (eq. 17 gives both) instead of ``acos``, which is accurate at ``psi``
-near 0 and pi; Lagrange's form of ``T(x)``, which pykep uses for ``0.01 < |x - 1| < 0.2``,
-is not used, Battin's series being accurate over the whole ``|x - 1| < 0.2`` (relative error
-<= 1.5e-13 against eq. 18 in extended precision); iterates are kept inside a bracket of the
-root (Newton or bisection steps when a Householder step would leave it), bounded by the
-minimum ``x_min`` of ``T`` when a multi-revolution iterate crosses to the other branch; the
-Halley search for ``T_min`` starts at ``x = 0.1`` instead of 0, where ``y`` vanishes as
-``lam -> -1``.
+
+Departures from the paper, each explained where it is coded:
+
+* ``psi`` is taken from ``atan2`` of its sine and cosine (eq. 17 gives both) instead of
+  ``acos``, which is accurate at ``psi`` near 0 and pi;
+* Lagrange's form of ``T(x)``, which pykep uses for ``0.01 < |x - 1| < 0.2``, is not used:
+  Battin's series (summed by Horner's scheme) is accurate over the whole ``|x - 1| < 0.2``
+  (relative error <= 1.5e-13 against eq. 18 in extended precision);
+* iterates are kept inside a bracket of the root (Newton or bisection steps when a Householder
+  step would leave it), bounded by the minimum ``x_min`` of ``T`` when a multi-revolution
+  iterate crosses to the other branch;
+* the Halley search for ``T_min`` starts at ``x = 0.1`` instead of 0, where ``y`` vanishes as
+  ``lam -> -1``.
 
 Conventions follow :mod:`lamberthub` (MIT), which was used as the cross-check: ``prograde``
 means angular momentum along +z, ``low_path`` selects the right root (larger ``x``) of a

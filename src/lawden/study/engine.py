@@ -242,14 +242,14 @@ def dask_executor(scheduler: str | None = None, local_cluster: int | None = None
     local_cluster : int, optional
         Start a ``LocalCluster(n_workers=local_cluster, processes=True)`` on loopback instead.
     """
-    try:
-        from distributed import Client, LocalCluster
-    except ImportError as exc:
-        raise ImportError("Dask execution needs the [dask] extra: pip install 'lawden[dask]'") from exc
     if (scheduler is None) == (local_cluster is None):
         from lawden.errors import InvalidInputError
 
         raise InvalidInputError("scheduler", scheduler, "either a scheduler address or local_cluster = N")
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError as exc:
+        raise ImportError("Dask execution needs the [dask] extra: pip install 'lawden[dask]'") from exc
     cluster = None
     if local_cluster is not None:
         cluster = LocalCluster(n_workers=local_cluster, threads_per_worker=threads_per_worker,

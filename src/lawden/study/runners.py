@@ -179,7 +179,7 @@ class UpperStageRunner:
     (circular target), optional ``target_apogee_altitude`` [m] (elliptic target,
     injection at perigee) and ``final_time`` [s] (absent: ``"optimal"``).
     Figures: ``final_mass_kg``, ``final_time_s``, ``propellant_kg``, ``nfev``,
-    ``nflows``, ``residual_norm``, ``continued`` (1 when solved by the warm resolve).
+    ``nflows``, ``residual_norm``, ``continued`` (1 when ``solve`` used the warm start).
 
     Warm start (the warm state is a :class:`ChainState`: the shooting solutions of the
     last two solved cases of the chain):

@@ -1,0 +1,199 @@
+"""Robustness campaign of the upper-stage solver (issue 5; Cerf 2012 §7.3: "no exhaustive tests").
+
+Draws ``--cases N`` problems with ``--seed S`` from the envelope below, solves each unattended with
+the default route (:func:`lawden.ascent.solve.solve`, route "auto"), verifies every returned
+solution *independently* of the solver's own verification, checks a random tenth against the
+direct method (CasADi + IPOPT, :func:`lawden.ascent.direct.solve_direct`), and prints the success
+rate, the median and worst wall time, and every failure with its reason.
+
+Envelope (documented in docs/design/ascent-beyond-thesis.md):
+
+* LEO-type cases (90 %): ignition altitude 150-400 km, flight-path angle 0-5 deg, ignition speed
+  such that the initial apogee altitude is uniform between the ignition altitude + 1 km and
+  60 % of the way to the target (thesis Assumption 2: initial apogee below the target); circular
+  target 300-2000 km (at least 100 km above the ignition); m0 5-60 t; initial thrust-to-weight
+  0.2-1.5 (T = TW m0 g0); Isp 300-460 s.
+* GTO-to-GEO-type cases (10 %): ignition altitude 3000-5000 km, flight-path angle 20-35 deg,
+  initial apogee altitude 40-90 % of GEO's, target GEO (35786 km), m0 5-15 t, TW 0.3-1.0,
+  Isp 300-460 s (the thesis' GEO case is 4000 km, 30 deg, 10 t, TW 0.66, 350 s).
+* Final time: the bi-impulse transfer time plus the two boost durations at the nominal thrust
+  (eq. 140): ``t_f = d1 + tof + d2`` (:func:`lawden.ascent.impulsive.bi_impulse_for`).
+
+Independent verification of a returned success: the initial state and costate, with the arcs as
+returned, are re-propagated with SciPy DOP853 (:func:`lawden.pmp.verify_flow`: final state,
+H constant, switching signs of an extremal) and the re-propagated final orbit is checked in
+orbit elements (:func:`lawden.ascent.element_target.verify_element_solution`: semi-major axis
+within 1 m, eccentricity below 1e-9, transversality H_0(t_f) = 0), a formulation of the target
+different from the solver's (r_f, v_f, gamma_f).  A success that fails it is counted as a
+"false success" (the issue requires 0).
+
+Run: ``/tmp/venv/bin/python benchmarks/ascent_campaign.py --cases 50 --seed 0 [--direct-fraction 0.1]
+[--apogee-frac 0.6]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import math
+import statistics
+import time
+import traceback
+from typing import Any
+
+import numpy as np
+
+from lawden.ascent.problem import IgnitionState, Target, UpperStageProblem, Vehicle
+from lawden.constants import G0_STANDARD, MU_EARTH_CERF, R_EARTH_CERF
+
+MU, RE = MU_EARTH_CERF, R_EARTH_CERF
+GEO_ALT = 35786e3
+
+
+def speed_for_apogee(r0: float, gamma: float, ra: float, mu: float = MU) -> float:
+    """Ignition speed [m/s] at radius r0 [m], flight-path angle gamma [rad] giving apogee radius ra [m]."""
+    c = r0 * math.cos(gamma) / ra
+    return math.sqrt(2 * mu * (1 / r0 - 1 / ra) / (1 - c * c))
+
+
+def draw_case(rng: np.random.Generator, i: int, apogee_frac: float = 0.6) -> dict[str, Any]:
+    """One case of the envelope (SI values and the draw, for the failure report).
+
+    ``apogee_frac``: the LEO-type initial apogee is drawn up to this fraction of the way from the
+    ignition altitude to the target (0.6 by default; the thesis' SSO case is at 0.007).
+    """
+    if rng.random() < 0.1:
+        kind = "gto-geo"
+        h0 = rng.uniform(3000e3, 5000e3)
+        gam = math.radians(rng.uniform(20.0, 35.0))
+        ha = rng.uniform(0.4, 0.9) * GEO_ALT
+        ht = GEO_ALT
+        m0 = rng.uniform(5e3, 15e3)
+        tw = rng.uniform(0.3, 1.0)
+    else:
+        kind = "leo"
+        h0 = rng.uniform(150e3, 400e3)
+        ht = rng.uniform(max(300e3, h0 + 100e3), 2000e3)
+        gam = math.radians(rng.uniform(0.0, 5.0))
+        ha = rng.uniform(h0 + 1e3, h0 + max(apogee_frac * (ht - h0), 2e3))
+        m0 = rng.uniform(5e3, 60e3)
+        tw = rng.uniform(0.2, 1.5)
+    isp = rng.uniform(300.0, 460.0)
+    r0 = RE + h0
+    v0 = speed_for_apogee(r0, gam, RE + ha)
+    return {"index": i, "kind": kind, "h0_km": h0 / 1e3, "gamma_deg": math.degrees(gam), "v0_mps": v0,
+            "apogee0_km": ha / 1e3, "target_km": ht / 1e3, "m0_kg": m0, "tw": tw, "isp_s": isp,
+            "thrust_N": tw * m0 * G0_STANDARD}
+
+
+def make_problem(c: dict[str, Any]) -> UpperStageProblem:
+    """The fixed-final-time problem of a case (t_f from the bi-impulse transfer)."""
+    from lawden.ascent.impulsive import bi_impulse_for
+
+    p = UpperStageProblem(
+        vehicle=Vehicle.from_isp(c["m0_kg"], c["thrust_N"], c["isp_s"]),
+        ignition=IgnitionState(r=RE + c["h0_km"] * 1e3, v=c["v0_mps"], gamma=math.radians(c["gamma_deg"])),
+        target=Target.circular(c["target_km"] * 1e3),
+        final_time="optimal", name=f"case-{c['index']}",
+    )
+    bi = bi_impulse_for(p)
+    d1, d2 = bi.burn_durations(p.vehicle.thrust, p.vehicle.v_e, p.vehicle.m0)
+    c["bi_impulse_tof_s"] = bi.tof
+    c["final_time_s"] = d1 + bi.tof + d2
+    return p.with_final_time(d1 + bi.tof + d2)
+
+
+def independent_check(problem: UpperStageProblem, res) -> tuple[bool, str]:
+    """DOP853 re-propagation + orbit-element target check of a returned solution (see module doc)."""
+    from lawden.ascent.element_target import OrbitElementsTarget, verify_element_solution
+
+    sol = res.solution
+    tg = OrbitElementsTarget(a=problem.target.r_f)
+    kind = "extremal" if res.kind == "extremal" else "structure-constrained"
+    ok, checks, _ = verify_element_solution(sol, tg, kind=kind)
+    if not ok:
+        return False, "independent check failed: " + ", ".join(
+            f"{k}={v:.3g}>{t:.1g}" for k, (v, t, o) in checks.items() if not o)
+    return True, ""
+
+
+def direct_check(problem: UpperStageProblem, res) -> dict[str, Any]:
+    from lawden.ascent.direct import solve_direct
+
+    structure = tuple(a["kind"] for a in res.arcs)
+    t = time.perf_counter()
+    d = solve_direct(problem, n_intervals=150, structure=structure)
+    return {"direct_success": bool(d.success), "direct_mass_kg": float(d.final_mass),
+            "indirect_mass_kg": float(res.final_mass_kg), "difference_kg": float(d.final_mass - res.final_mass_kg),
+            "direct_time_s": time.perf_counter() - t}
+
+
+def run(cases: int, seed: int, direct_fraction: float = 0.1, apogee_frac: float = 0.6) -> dict[str, Any]:
+    from lawden.ascent.solve import solve
+
+    rng = np.random.default_rng(seed)
+    draws = [draw_case(rng, i, apogee_frac) for i in range(cases)]
+    n_direct = max(1, round(direct_fraction * cases)) if direct_fraction > 0 else 0
+    direct_idx = set(rng.choice(cases, size=min(n_direct, cases), replace=False).tolist()) if n_direct else set()
+    rows = []
+    for c in draws:
+        t = time.perf_counter()
+        row: dict[str, Any] = {**c, "solved": False, "verified": False, "reason": ""}
+        try:
+            p = make_problem(c)
+            res = solve(p)
+            row["solved"] = bool(res.success)
+            row["route"] = res.route
+            row["final_mass_kg"] = res.final_mass_kg
+            if res.success:
+                ok, why = independent_check(p, res)
+                row["verified"] = ok
+                row["reason"] = why
+                if c["index"] in direct_idx:
+                    row["direct"] = direct_check(p, res)
+            else:
+                row["reason"] = f"{res.status.name}: {res.message}"
+        except Exception as exc:  # a crash is a failure with its reason, never a silent skip
+            row["reason"] = f"exception {type(exc).__name__}: {exc}"
+            logging.debug(traceback.format_exc())
+        row["time_s"] = time.perf_counter() - t
+        rows.append(row)
+    times = [r["time_s"] for r in rows]
+    good = [r for r in rows if r["solved"] and r["verified"]]
+    false_success = [r for r in rows if r["solved"] and not r["verified"]]
+    return {"rows": rows, "cases": cases, "seed": seed, "solved_and_verified": len(good),
+            "rate": len(good) / max(cases, 1), "false_success": len(false_success),
+            "median_time_s": statistics.median(times) if times else float("nan"),
+            "worst_time_s": max(times) if times else float("nan")}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", type=int, default=50)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--direct-fraction", type=float, default=0.1)
+    ap.add_argument("--apogee-frac", type=float, default=0.6,
+                    help="LEO cases: initial apogee up to this fraction of the way to the target")
+    a = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    out = run(a.cases, a.seed, a.direct_fraction, a.apogee_frac)
+    print(f"ascent campaign: {out['cases']} cases, seed {out['seed']}, apogee fraction {a.apogee_frac:g}, "
+          f"{time.perf_counter() - t0:.1f} s")
+    print(f"  solved and verified: {out['solved_and_verified']} / {out['cases']} = {100 * out['rate']:.1f} %")
+    print(f"  false successes (returned successful, fail the independent check): {out['false_success']}")
+    print(f"  wall time per case: median {out['median_time_s']:.2f} s, worst {out['worst_time_s']:.2f} s")
+    dchecks = [r for r in out["rows"] if "direct" in r]
+    for r in dchecks:
+        d = r["direct"]
+        print(f"  direct check case {r['index']}: indirect {d['indirect_mass_kg']:.2f} kg, direct "
+              f"{d['direct_mass_kg']:.2f} kg (success {d['direct_success']}), difference {d['difference_kg']:+.3f} kg")
+    fails = [r for r in out["rows"] if not (r["solved"] and r["verified"])]
+    for r in fails:
+        keys = ("kind", "h0_km", "gamma_deg", "v0_mps", "apogee0_km", "target_km", "m0_kg", "tw", "isp_s")
+        desc = ", ".join(f"{k}={r[k]:.4g}" if isinstance(r[k], float) else f"{k}={r[k]}" for k in keys)
+        print(f"  FAILED case {r['index']} ({desc}): {r['reason'][:300]}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
