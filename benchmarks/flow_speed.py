@@ -21,7 +21,7 @@ from scipy.integrate import solve_ivp
 
 T0 = time.perf_counter()
 from lawden.ascent.models import PolarScaling, polar_model  # noqa: E402
-from lawden.pmp import Flow  # noqa: E402
+from lawden.pmp import Flow, Residual, ShootingFunction, solve_shooting  # noqa: E402
 
 T_IMPORT = time.perf_counter() - T0
 
@@ -101,6 +101,22 @@ def main():
     print(f"flow with full STM + dzf/dparams       : {dt_stm * 1e6:9.1f} us -> ratio {dt_stm / dt_plain:5.2f} x plain (target <= 3)")
     print(f"peer scipy DOP853 + event on S         : {dt_peer * 1e6:9.1f} us -> lawden plain is {dt_peer / dt_plain:6.1f} x faster")
     print(f"  |zf(DOP853) - zf(lawden)|_inf        : {np.max(np.abs(z_peer - r.zf)):.2e} (scaled units)")
+
+    # Shooting solve from a perturbed costate (1e-3 on each): ShootingFunction.solve (plain flows
+    # for residuals, STM flows only when MINPACK asks for a Jacobian) vs jac=True (STM every call).
+    ref = json.loads(REF.read_text())
+    r_f = (6378.137e3 + 800e3) / ps.scaling.length
+    v_f = math.sqrt(3.986e14 / (6378.137e3 + 800e3)) / ps.scaling.velocity
+    pieces = [Residual.z("r(tf)", 0, r_f), Residual.z("v(tf)", 2, v_f), Residual.z("gamma(tf)", 3, 0.0),
+              Residual.z("lam_m(tf)", 9, 1.0)]
+    sf = ShootingFunction(stm, 0.0, z0, [5, 7, 8, 9], tf, p, pieces)
+    y0 = z0[[5, 7, 8, 9]] * (1 + 1e-3 * np.array([1.0, -1.0, 1.0, -1.0]))
+    dt_sf = timeit(lambda: sf.solve(y0), min_time=1.0, min_n=5)
+    dt_jt = timeit(lambda: solve_shooting(sf, y0, jac=True), min_time=1.0, min_n=5)
+    a, b = sf.solve(y0), solve_shooting(sf, y0, jac=True)
+    assert a.success and b.success and ref["tf_s"] == 3183.2
+    print(f"shooting solve, ShootingFunction.solve : {dt_sf * 1e3:9.2f} ms ({a.nfev} plain + {a.njev} STM flows)")
+    print(f"shooting solve, jac=True (peer)        : {dt_jt * 1e3:9.2f} ms ({b.nfev} STM flows) -> {dt_jt / dt_sf:4.1f} x slower")
 
 
 if __name__ == "__main__":

@@ -94,7 +94,9 @@ def main() -> None:
     def med(mode, key):
         return statistics.median(r[key] for r in res[mode])
 
-    print(f"Lambert cold/warm, {args.repeat} fresh process(es) each, median  (python {sys.version.split()[0]})")
+    print(
+        f"Lambert cold/warm, {args.repeat} fresh process(es) each, median  (python {sys.version.split()[0]})"
+    )
     hdr = f"{'back-end':<20}{'import':>10}{'1st solve':>11}{'cold':>10}{'launch->1st':>12}{'warm M=0':>11}{'warm M=2':>11}"
     print(hdr)
     print("-" * len(hdr))

@@ -86,3 +86,28 @@ def test_requires_a_minimum_altitude():
     p = UpperStageProblem.cerf2012_sso(final_time="optimal")
     with pytest.raises(InvalidInputError, match="h_min"):
         solve_min_altitude(p)
+
+
+@pytest.mark.slow
+def test_fixed_final_time_3600s_touch_point_and_direct():
+    """t_f = 3600 s: the unconstrained extremal dives to -12.5 km (21644.29 kg).  With h >= 120 km
+    the two-burn touch-point solution has S > 0 mid-coast (a third burn would pay): the verifier
+    rejects it as an extremal, and accepts it as structure-constrained when at most two burns are
+    allowed; the direct method with the same constraint and two burns agrees to 1 kg."""
+    from lawden.ascent.direct import solve_direct
+
+    free = solve_min_altitude(UpperStageProblem.cerf2012_sso(final_time=3600.0, limits=Limits(min_altitude=H_MIN)))
+    assert not free.success and free.verification["switching_signs_kgps"][2] is False
+    assert free.start["min_altitude_km"] < 0.0
+    lim = Limits(min_altitude=H_MIN, max_burns=2)
+    p = UpperStageProblem.cerf2012_sso(final_time=3600.0, limits=lim)
+    r = solve_min_altitude(p)
+    assert r.success, r.message
+    assert r.kind == "structure-constrained with touch point"
+    assert r.min_altitude_km >= 120.0 - 1e-3 and r.nu_kg_per_m > 0
+    d = solve_direct(p, n_intervals=200, structure=("burn", "coast", "burn"), min_altitude=H_MIN)
+    assert d.success
+    assert d.final_mass == pytest.approx(r.final_mass_kg, abs=1.0)
+    assert r.final_mass_kg == pytest.approx(free.final_mass_kg, abs=1e-6)  # same solution either way
+    # less than at the optimal final time (3543.5 s) under the same constraint
+    assert r.final_mass_kg < 21454.73

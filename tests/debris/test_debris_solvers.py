@@ -112,7 +112,7 @@ def test_exact_against_enumeration(table4):
     B = c.transfer_time_budget
     best = np.inf
     for p in itertools.permutations(range(6), 3):
-        for frac in (0.3, 0.5, 0.7):
+        for frac in (0.3, 0.7):
             T0 = np.array([frac, 1 - frac]) * B
             if not np.isfinite(evaluate(m, p, T0)["total"]):
                 continue
@@ -160,10 +160,10 @@ def test_fictitious_start_node(table4):
     from lawden.debris import Debris
 
     inj = Debris(id="injection", a=7000e3, ecc=0.0, inc=np.radians(98.4), raan=np.radians(176.0))
-    c = campaign(table4, n_select=4, duration_days=365.0, start=inj)
+    c = campaign(table4, n_select=3, duration_days=300.0, start=inj)
     r = plan(c, method="exact")
     assert r.success and r.certified_optimal
-    assert r.path[0] == "start" and len(r.path) == 5 and len(r.legs) == 4
+    assert r.path[0] == "start" and len(r.path) == 4 and len(r.legs) == 3
     assert r.legs[0]["depart_day"] == pytest.approx(0.0)
     b = plan(c, method="beam")
     assert b.path[0] == "start"

@@ -93,7 +93,9 @@ def test_tof_accuracy_near_the_parabola_against_extended_precision():
 
 
 @pytest.mark.parametrize("lam", [-0.9, -0.3, 0.2, 0.8])
-@pytest.mark.parametrize(("x", "revs"), [(-0.6, 0), (0.4, 0), (0.7, 0), (1.5, 0), (4.0, 0), (-0.5, 1), (0.3, 2)])
+@pytest.mark.parametrize(
+    ("x", "revs"), [(-0.6, 0), (0.4, 0), (0.7, 0), (1.5, 0), (4.0, 0), (-0.5, 1), (0.3, 2)]
+)
 def test_derivatives_eq22_match_finite_differences(lam, x, revs):
     def T(u):
         return izzo.tof_equation(u, lam, revs)
@@ -168,7 +170,8 @@ def test_t_min_is_the_minimum(lam, m):
 
 
 def test_max_revs_matches_t_min():
-    """M_max is feasible (T >= T_min(M_max)) and M_max + 1 is not (T < T_min(M_max + 1))."""
+    """M_max is feasible (T >= T_min(M_max)) and M_max + 1 is not (T < T_min(M_max + 1)).
+    T is drawn so that about half the cases fall below T00 + floor(T/pi) pi (T_min decides)."""
     rng = np.random.default_rng(13)
     for _ in range(300):
         lam = rng.uniform(-0.999, 0.999)
@@ -177,6 +180,8 @@ def test_max_revs_matches_t_min():
         if m > 0:
             assert T >= izzo.t_min(lam, m)[1]
         assert T < izzo.t_min(lam, m + 1)[1]
+        # the shortcut used by izzo2015 gives the same answer for every count
+        assert [izzo.feasible(lam, T, k) for k in range(m + 3)] == [k <= m for k in range(m + 3)]
 
 
 @pytest.mark.parametrize("rel", [1e-9, 1e-6, 1e-3])
@@ -287,7 +292,14 @@ def test_agrees_with_lamberthub_on_random_transfers():
         (np.array([5.0e6, 1.0e7, 2.1e6]), np.array([-1.46e7, 2.5e6, 7.0e6]), 3600.0, True, 0, "low")
     )
     cases.append(
-        (np.array([15945.34e3, 0.0, 0.0]), np.array([12214.83899e3, 10249.46731e3, 0.0]), 4560.0, True, 0, "low")
+        (
+            np.array([15945.34e3, 0.0, 0.0]),
+            np.array([12214.83899e3, 10249.46731e3, 0.0]),
+            4560.0,
+            True,
+            0,
+            "low",
+        )
     )
     worst, n_ok, n_infeasible, n_multi = 0.0, 0, 0, 0
     for r1, r2, tof, prograde, revs, branch in cases:

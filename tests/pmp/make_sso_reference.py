@@ -16,7 +16,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from conftest import REFERENCE, sso_case, table8_guess  # noqa: E402
+from pmp_cases import REFERENCE, sso_case, table8_guess  # noqa: E402
 
 from lawden.ascent.models import polar_model  # noqa: E402
 from lawden.pmp import Flow, solve_shooting  # noqa: E402

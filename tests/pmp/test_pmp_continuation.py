@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import di_model
+from pmp_cases import di_model
 from scipy.optimize import fsolve
 
 from lawden.pmp import Flow, continuation, pc_continuation, solve_shooting

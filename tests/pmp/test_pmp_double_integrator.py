@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from conftest import di_model
+from pmp_cases import di_model
 
 from lawden.pmp import Flow, solve_shooting, verify_flow
 

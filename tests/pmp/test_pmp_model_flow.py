@@ -7,7 +7,7 @@ import math
 import heyoka as hy
 import numpy as np
 import pytest
-from conftest import di_model, di_model_kink
+from pmp_cases import di_model, di_model_kink
 
 from lawden.errors import InvalidInputError
 from lawden.pmp import Flow, ModelBuilder, fd_jacobian

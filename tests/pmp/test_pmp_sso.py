@@ -9,10 +9,18 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import load_reference, table8_guess
+from pmp_cases import SSOCase, load_reference, table8_guess
 
 from lawden.ascent.models import polar_model
-from lawden.pmp import Flow, Residual, ShootingFunction, fd_jacobian, solve_shooting, verify_flow
+from lawden.pmp import (
+    Flow,
+    Residual,
+    ShootingFunction,
+    fd_jacobian,
+    pc_continuation,
+    solve_shooting,
+    verify_flow,
+)
 
 R_EARTH = 6378.137e3
 
@@ -198,3 +206,35 @@ def test_shooting_function_free_tf_and_hamiltonian_piece_jacobian(sso, sso_flow_
     res = sf.solve(y0)
     assert res.success, res.message
     assert abs(sso.ps.time_to_si(res.x[-1]) - 3183.2) < 1e-6
+
+
+def test_hamiltonian_is_the_final_mass_sensitivity_to_tf(sso, sso_flow_stm):
+    """With lam_m(tf) = 1, H = d m_f / d tf (kg/s): central difference over +-2 s of two
+    converged extremals against H = 0.8337 kg/s of the reference."""
+    ps = sso.ps
+    masses = []
+    for dt in (-2.0, 2.0):
+        case = SSOCase(sso.ps, sso.x0, sso.params, ps.time_to_scaled(3183.2 + dt), sso.r_f, sso.v_f)
+        res = solve_shooting(case.fun_jac(sso_flow_stm), _y_ref(), jac=True)
+        assert res.success, res.message
+        masses.append(sso_flow_stm(0.0, case.z0(res.x), case.tf, case.params).zf[4] * ps.scaling.mass)
+    dm_dtf = (masses[1] - masses[0]) / 4.0
+    assert abs(dm_dtf - load_reference()["hamiltonian_kg_per_s"]) < 1e-3
+
+
+def test_pc_continuation_in_tf_on_the_sso_case(sso, sso_flow_stm):
+    """Predictor-corrector in tf from 3183.2 s to 3500 s (structure stays burn-coast-burn); the
+    end point equals a direct solve at 3500 s."""
+    ps = sso.ps
+    rows, cols = list(sso.ROWS), list(sso.COLS)
+
+    def F(y, tf):
+        r = sso_flow_stm(0.0, sso.z0(y), tf, sso.params)
+        return sso.residual(r.zf), r.stm[np.ix_(rows, cols)], r.dzf_dtf[rows]
+
+    t1 = ps.time_to_scaled(3500.0)
+    res = pc_continuation(F, _y_ref(), sso.tf, t1, step=0.1)
+    assert res.success, res.message
+    case = SSOCase(sso.ps, sso.x0, sso.params, t1, sso.r_f, sso.v_f)
+    direct = solve_shooting(case.fun_jac(sso_flow_stm), res.x * (1 + 1e-3), jac=True)
+    assert direct.success and np.allclose(res.x, direct.x, rtol=1e-9)

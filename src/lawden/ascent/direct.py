@@ -94,7 +94,11 @@ class DirectResult(Result):
         Samples at the collocation nodes and midpoints: time [s], radius [m], polar
         angle [rad], speed [m/s], flight-path angle [rad], mass [kg], angle of the
         thrust from the velocity, positive towards increasing gamma [rad] (nan where
-        the throttle is zero), throttle in [0, 1].
+        the throttle is zero), throttle in [0, 1] (mass flow / full-thrust mass flow).
+    thrust_fraction : ndarray, shape (n,)
+        Thrust magnitude / T_max.  Equal to the throttle when the convex bound
+        ``|a| <= eta`` is tight (the physical case); the throttle mode reports it so
+        that a slack bound (thrust wasted by the transcription) is visible.
     ipopt_status : str
         IPOPT's return status, passed through.
     nlp_residual_r_m, nlp_residual_v_mps, nlp_residual_gamma_rad : float
@@ -132,6 +136,7 @@ class DirectResult(Result):
     m: np.ndarray = field(default_factory=_empty)
     thrust_angle: np.ndarray = field(default_factory=_empty)
     throttle: np.ndarray = field(default_factory=_empty)
+    thrust_fraction: np.ndarray = field(default_factory=_empty)
     nlp_residual_r_m: float = float("nan")
     nlp_residual_v_mps: float = float("nan")
     nlp_residual_gamma_rad: float = float("nan")
@@ -574,6 +579,7 @@ def _solve_throttle(problem, tf, n_intervals, mesh, min_altitude, guess, tol, ma
     throttle = np.clip(us[2], 0.0, 1.0)
     ang = np.where(throttle > 1e-6, np.arctan2(us[1], us[0]), np.nan)
     arcs = detect_arcs(t_s, throttle)
+    thrust_fraction = np.hypot(us[0], us[1])
 
     # re-propagation: control quadratic in each interval through node, midpoint, node
     def control(tn: float) -> tuple[float, float, float]:
@@ -587,6 +593,7 @@ def _solve_throttle(problem, tf, n_intervals, mesh, min_altitude, guess, tol, ma
     xe = _repropagate(x0, breaks, control, T_n, ve_n)
     res = _assemble(problem, tf, xs, t_s, throttle, ang, arcs, Xs[:, -1], xe, stats, t_start, min_altitude)
     res.costate0 = _costate_si(problem, np.asarray(sol["lam_g"]).ravel()[10 * N : 10 * N + 5])
+    res.thrust_fraction = thrust_fraction
     res.mode = "throttle"
     res.n_intervals = N
     res.structure = tuple(a["kind"] for a in arcs)
@@ -796,6 +803,7 @@ def _solve_phases(problem, tf, s, n_intervals, min_altitude, guess, tol, max_ite
     res.costate0 = _costate_si(problem, lam[i_x0 : i_x0 + 5])
     # g = sum(tau) - t_f: moving t_f by d moves the optimal objective -m_f by -lam d
     res.hamiltonian_kgps = float(lam[-1] * sc.mass / sc.time)
+    res.thrust_fraction = res.throttle.copy()
     res.mode = "phases"
     res.n_intervals = int(sum(mesh))
     res.structure = s

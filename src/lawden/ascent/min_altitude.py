@@ -27,7 +27,6 @@ constraint) is the second method the tests compare with.
 from __future__ import annotations
 
 import logging
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -280,7 +279,8 @@ class MinAltitudeResult(Result):
     min_altitude_km : float
     arcs : list of dict
     kind : str
-        "extremal with touch point" or "extremal" (constraint inactive).
+        "extremal with touch point", "structure-constrained with touch point" (S > 0 on a coast
+        while ``limits.max_burns`` forbids another burn) or "extremal" (constraint inactive).
     start : dict
         The solution the touch-point shooting started from (the best acceptable of the
         final-time policy).
@@ -376,11 +376,19 @@ def solve_min_altitude(problem, h_min: float | None = None, start=None) -> MinAl
     out.arcs = [{"kind": "burn" if u > 0.5 else "coast", "start_s": a * s.tau, "end_s": b * s.tau}
                 for a, b, u in sol.arcs]
     out.kind = "extremal with touch point"
+    failed = [k for k, (_, _, o) in checks.items() if not o]
+    n_burns = sum(1 for a in out.arcs if a["kind"] == "burn")
+    mb = problem.limits.max_burns
+    if failed == ["switching_signs_kgps"] and mb is not None and n_burns >= mb:
+        # S > 0 on a coast: a further burn would pay, but the limit on burns forbids it; the
+        # switching times are still stationary (S(ts_j) = 0 is a residual): structure-constrained
+        ok = True
+        out.kind = "structure-constrained with touch point"
     out.success = bool(ok)
     out.status = Status.CONVERGED if ok else Status.VERIFICATION_FAILED
-    out.message = (f"verified extremal with a touch point at {out.touch_time_s:.1f} s (h = {h_min / 1e3:g} km)"
+    out.message = (f"verified {out.kind} at {out.touch_time_s:.1f} s (h = {h_min / 1e3:g} km)"
                    if ok else "verification failed: " + ", ".join(k for k, (_, _, o) in checks.items() if not o))
     log.info("min altitude: %s", out.message)
-    if math.isfinite(out.final_mass_kg) and out.final_mass_kg < start.final_mass_kg - 1e-6:
+    if start.success and out.final_mass_kg < start.final_mass_kg - 1e-6:
         log.warning("touch-point optimum %.3f kg below the start %.3f kg", out.final_mass_kg, start.final_mass_kg)
     return out

@@ -54,11 +54,39 @@ def _acceptable(problem, rep, alt_m: float, phi_deg: float) -> bool:
     return True
 
 
-def _losses(sol, n: int = 600) -> list[dict[str, Any]]:
+#: points of the uniform dense sample of a solution (min altitude; as lawden.ascent.verify.min_altitude)
+N_DENSE = 800
+#: points per burn of the velocity-loss samples (the losses' trapezoidal rule needs each burn resolved)
+N_BURN = 600
+
+
+def _dense(sol, n: int = N_DENSE) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One dense sample ``(t (K,) scaled, z (K, 10) scaled, u (K,))`` of a solution (heyoka flow).
+
+    The grid is uniform in time with both ends of every arc added (the layout of
+    :meth:`lawden.pmp.Flow.sample_structure`), so the state at each switching time is a row.
+    """
+    from lawden.ascent.shooting import polar_flow
+
+    st = sol.structure
+    return polar_flow().sample_structure(0.0, sol.z0, st.ts, st.tf, sol.scaled.params, st.u0, n=n)
+
+
+def _min_altitude_m(sol, dense, r_earth: float) -> float:
+    """Minimum altitude [m] over the dense sample (the value of ``verify.min_altitude(sol, r_earth)``)."""
+    from lawden.ascent.models import PolarScaling
+
+    s = sol.scaled
+    r = PolarScaling.from_si(s.L, s.L**3 / s.tau**2, s.M).state_to_si(dense[1][:, :5])[:, 0]
+    return float(np.min(r) - r_earth)
+
+
+def _losses(sol, dense=None, n: int = N_BURN) -> list[dict[str, Any]]:
     """Velocity losses per burn (Table 11) with :func:`lawden.ascent.losses.velocity_losses`.
 
     Each burn is sampled on its own grid of ``n`` points (the trapezoidal rule of the
-    losses module needs the burns resolved, even a 13 s burn in an 18000 s flight).
+    losses module needs the burns resolved, even a 13 s burn in an 18000 s flight), from its
+    initial state taken in the dense sample ``dense`` (no re-integration from t0).
     """
     try:
         from lawden.ascent.losses import velocity_losses
@@ -69,18 +97,22 @@ def _losses(sol, n: int = 600) -> list[dict[str, Any]]:
 
     fl = polar_flow()
     s, st = sol.scaled, sol.structure
+    if dense is None:
+        dense = _dense(sol)
+    td, zd, _ = dense
     ps = PolarScaling.from_si(s.L, s.L**3 / s.tau**2, s.M)
     out: list[dict[str, Any]] = []
-    for i, (a, b, u) in enumerate(st.arcs):
+    for a, b, u in st.arcs:
         if u < 0.5 or b <= a:
             continue
-        z_a = sol.z0 if a == 0.0 else fl.with_structure(0.0, sol.z0, st.ts[:i - 1] if i > 1 else [], a,
-                                                        s.params, st.u0).zf
+        # the arc's first row of the dense sample (each arc starts with its own t_start)
+        k = int(np.flatnonzero(td >= a)[0]) if a > 0.0 else 0
+        z_a = sol.z0 if a == 0.0 else zd[k]
         t, z, uu = fl.sample_structure(a, z_a, [], b, s.params, 1.0, n=n)
-        zsi = np.vstack([ps.z_to_si(zz) for zz in z]).T
+        xsi = ps.state_to_si(z[:, :5]).T  # (5, n): r, phi, v, gamma, m in SI (broadcast over rows)
         ang = thrust_direction_polar(np.ascontiguousarray(z.T))
         try:
-            (bl,) = velocity_losses(t * s.tau, zsi[0], zsi[2], zsi[3], zsi[4], uu, ang,
+            (bl,) = velocity_losses(t * s.tau, xsi[0], xsi[2], xsi[3], xsi[4], uu, ang,
                                     thrust=float(ps.scaling.force * s.params[0]),
                                     v_e=float(s.params[1] * s.V), mu=float(s.L**3 / s.tau**2))
         except Exception as exc:  # a diagnostic: never fail the solve on it
@@ -92,21 +124,23 @@ def _losses(sol, n: int = 600) -> list[dict[str, Any]]:
     return out
 
 
-def _describe(sol, problem) -> dict[str, Any]:
+def _describe(sol, problem, alt_m: float | None = None) -> dict[str, Any]:
     from lawden.ascent.final_time import _hamiltonian_kgps
-    from lawden.ascent.verify import min_altitude, polar_angle_deg
+    from lawden.ascent.verify import polar_angle_deg
 
     s = sol.scaled
+    if alt_m is None:
+        alt_m = _min_altitude_m(sol, _dense(sol), problem.r_earth)
     return {"final_mass_kg": float(sol.zf[4] * s.M), "final_time_s": float(sol.structure.tf * s.tau),
             "hamiltonian_kgps": _hamiltonian_kgps(sol),
-            "min_altitude_km": min_altitude(sol, problem.r_earth) / 1e3,
+            "min_altitude_km": alt_m / 1e3,
             "final_polar_angle_deg": polar_angle_deg(sol),
             "switch_times_s": [float(x * s.tau) for x in sol.structure.ts]}
 
 
-def _fill(res: UpperStageResult, sol, rep, problem) -> UpperStageResult:
+def _fill(res: UpperStageResult, sol, rep, problem, dense, alt_m: float, diagnostics: bool) -> UpperStageResult:
     s = sol.scaled
-    d = _describe(sol, problem)
+    d = _describe(sol, problem, alt_m)
     res.final_mass_kg = d["final_mass_kg"]
     res.final_time_s = d["final_time_s"]
     res.hamiltonian = d["hamiltonian_kgps"]
@@ -120,7 +154,7 @@ def _fill(res: UpperStageResult, sol, rep, problem) -> UpperStageResult:
     res.verification = {"ok": rep.ok, "message": rep.message, "checks": rep.as_dict()}
     res.solution = sol
     res.r_earth_m = problem.r_earth
-    res.losses = _losses(sol)
+    res.losses = _losses(sol, dense) if diagnostics else []
     return res
 
 
@@ -187,7 +221,7 @@ def _flat_solution(problem, final_time, res, tol):
 
 
 def solve(problem: UpperStageProblem, route: str = "auto", *, tol: float = 1e-13,
-          warm_start=None) -> UpperStageResult:
+          warm_start=None, diagnostics: bool = True) -> UpperStageResult:
     """Maximum final mass of the upper stage, from scratch (no costate guess from the user).
 
     Parameters
@@ -200,6 +234,9 @@ def solve(problem: UpperStageProblem, route: str = "auto", *, tol: float = 1e-13
         A solution of a neighbouring problem (``result.solution``, e.g. the previous case of a
         sweep): its costate and switching times are shot first (Newton, same structure); if that
         fails, the routes run from scratch.  The result's route is then ``"warm-start"``.
+    diagnostics : bool
+        Compute the velocity losses per burn (``result.losses``, Table 11).  ``False`` (sweeps)
+        leaves ``losses`` empty; the verification and the limits checks run either way.
 
     Returns
     -------
@@ -208,7 +245,7 @@ def solve(problem: UpperStageProblem, route: str = "auto", *, tol: float = 1e-13
     """
     from lawden.ascent.final_time import final_time_continuation
     from lawden.ascent.shooting import resolve
-    from lawden.ascent.verify import min_altitude, polar_angle_deg, verify_solution
+    from lawden.ascent.verify import polar_angle_deg, verify_solution
 
     if not isinstance(problem, UpperStageProblem):
         raise InvalidInputError("problem", problem, "an UpperStageProblem")
@@ -258,12 +295,13 @@ def solve(problem: UpperStageProblem, route: str = "auto", *, tol: float = 1e-13
         if free.success:
             sol = free
     rep = verify_solution(sol, problem)
-    alt, phi = min_altitude(sol, problem.r_earth), polar_angle_deg(sol)
+    dense = _dense(sol)  # one sample for the minimum altitude and the burns' initial states
+    alt, phi = _min_altitude_m(sol, dense, problem.r_earth), polar_angle_deg(sol)
     if not fixed and (not sol.free_tf or not _acceptable(problem, rep, alt, phi)):
         # Final-time continuation (Sec. 6.2.6) from a fixed-t_f solution
         if sol.free_tf:
             res.alternatives["free_final_time_stationary_point"] = {
-                **_describe(sol, problem), "kind": rep.kind, "verified": rep.ok, "verification": rep.message}
+                **_describe(sol, problem, alt), "kind": rep.kind, "verified": rep.ok, "verification": rep.message}
         res.continuations.append("final-time")
         if start is None:
             from lawden.ascent.impulsive import bi_impulse_for
@@ -293,8 +331,9 @@ def solve(problem: UpperStageProblem, route: str = "auto", *, tol: float = 1e-13
             if out.best_acceptable is not None:
                 sol = out.best_acceptable
                 rep = verify_solution(sol, problem)
-                alt, phi = min_altitude(sol, problem.r_earth), polar_angle_deg(sol)
-    _fill(res, sol, rep, problem)
+                dense = _dense(sol)
+                alt, phi = _min_altitude_m(sol, dense, problem.r_earth), polar_angle_deg(sol)
+    _fill(res, sol, rep, problem, dense, alt, diagnostics)
     res.continuations = list(dict.fromkeys(res.continuations))
     ok = _acceptable(problem, rep, alt, phi)
     res.success = bool(ok)

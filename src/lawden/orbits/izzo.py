@@ -276,13 +276,21 @@ def householder(
     branch_known = revs == 0  # True once x_min bounds the bracket
     x = x0
     l2 = lam * lam
+    l3 = l2 * lam
+    k2 = 2.0 * (1.0 - l2) * l3
+    k3 = 6.0 * (1.0 - l2) * l3 * l2
     for it in range(1, maxiter + 1):
         if x == 1.0:  # eq. 22 is 0/0 at the parabola itself: step off it, inside the bracket
             x = 1.0 - 1e-9 if lo < 1.0 - 1e-9 else 1.0 + 1e-9
         y = math.sqrt(1.0 - l2 * (1.0 - x * x))
         Tx = _tof(x, y, lam, revs)
         f = Tx - T
-        d1, d2, d3 = tof_derivatives(x, y, Tx, lam)
+        # eq. 22, as in tof_derivatives (inlined: this loop is the kernel's hot path)
+        om = 1.0 - x * x
+        y3 = y * y * y
+        d1 = (3.0 * Tx * x - 2.0 + 2.0 * l3 * x / y) / om
+        d2 = (3.0 * Tx + 5.0 * x * d1 + k2 / y3) / om
+        d3 = (7.0 * x * d2 + 8.0 * d1 - k3 * x / (y3 * y * y)) / om
         if not branch_known and (d1 > 0.0) != increasing:
             # The iterate crossed the minimum of T(x) to the other root's side (not in the
             # paper; seen when T is close to T_min): bound the bracket by x_min and restart
@@ -310,7 +318,7 @@ def householder(
         x_new = x - f * (d1sq - 0.5 * f * d2) / den if den != 0.0 else math.nan
         if abs(x_new - x) < xtol * (1.0 + abs(x)):
             return x_new, it
-        x = _safeguard(x_new, x, f, d1, lo, hi)
+        x = x_new if lo < x_new < hi else _safeguard(x_new, x, f, d1, lo, hi)
     raise LambertConvergenceError(
         f"Householder iteration on x did not converge in {maxiter} iterations "
         f"(lam = {lam!r}, T = {T!r}, revs = {revs}, last x = {x!r})"
@@ -364,8 +372,30 @@ def max_revs_nondim(lam: float, T: float) -> int:
     return m_max
 
 
+def feasible(lam: float, T: float, revs: int) -> bool:
+    """Whether an ``revs``-revolution transfer exists for ``T`` (cheap form of Algorithm 2).
+
+    ``revs < floor(T / pi)`` is always feasible (``T >= (revs + 1) pi > T00 + revs pi``, the time
+    at ``x = 0``, since ``T00 < pi``), ``revs > floor(T / pi)`` never is; only
+    ``revs = floor(T / pi)`` needs ``T_min``, and only when ``T < T00 + revs pi``.
+    """
+    m = int(T // _PI)
+    if revs != m:
+        return revs < m
+    if revs == 0:
+        return True
+    if T >= math.acos(lam) + lam * math.sqrt(1.0 - lam * lam) + m * _PI:
+        return True
+    return T >= t_min(lam, m)[1]
+
+
 def find_x(
-    lam: float, T: float, revs: int, low_path: bool = True, xtol: float = XTOL, maxiter: int = MAXITER
+    lam: float,
+    T: float,
+    revs: int,
+    low_path: bool = True,
+    xtol: float = XTOL,
+    maxiter: int = MAXITER,
 ) -> tuple[float, float, int]:
     """Solve for ``x`` and ``y`` of a feasible ``revs``-revolution transfer.
 
@@ -507,15 +537,14 @@ def izzo2015(
         The iteration did not converge.
     """
     lam, T, *geo = _geometry(r1, r2, tof, mu, prograde)
-    if revs > 0:
-        m_max = max_revs_nondim(lam, T)
-        if revs > m_max:
-            raise InvalidInputError(
-                "revs",
-                revs,
-                f"a number of revolutions feasible for this time of flight (at most {m_max}: "
-                "the minimum-time multi-revolution transfer is longer than tof)",
-            )
+    if revs > 0 and not feasible(lam, T, revs):
+        raise InvalidInputError(
+            "revs",
+            revs,
+            f"a number of revolutions feasible for this time of flight (at most "
+            f"{max_revs_nondim(lam, T)}: the minimum-time multi-revolution transfer is longer "
+            "than tof)",
+        )
     x, y, _ = find_x(lam, T, revs, low_path, xtol, maxiter)
     return _velocities(x, y, lam, mu, *geo)
 
@@ -555,6 +584,7 @@ __all__ = [
     "izzo2015_all",
     "max_revolutions",
     "max_revs_nondim",
+    "feasible",
     "find_x",
     "householder",
     "initial_guess",

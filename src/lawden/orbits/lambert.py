@@ -75,13 +75,19 @@ class LambertBranch:
 
 def _vector3(name: str, value: ArrayLike) -> list[float]:
     """``value`` as a list of 3 finite floats, not all zero, else ``InvalidInputError(name)``."""
-    try:
-        x = np.asarray(value, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
-        raise InvalidInputError(name, value, "a position vector of 3 finite numbers in m") from None
-    if x.shape != (3,):
-        raise InvalidInputError(name, value, "a position vector of 3 finite numbers in m")
-    a, b, c = out = x.tolist()
+    if type(value) is np.ndarray and value.shape == (3,) and value.dtype == np.float64:
+        out = value.tolist()  # fast path for the common case
+    else:
+        try:
+            x = np.asarray(value, dtype=np.float64).reshape(-1)
+        except (TypeError, ValueError):
+            raise InvalidInputError(
+                name, value, "a position vector of 3 finite numbers in m"
+            ) from None
+        if x.shape != (3,):
+            raise InvalidInputError(name, value, "a position vector of 3 finite numbers in m")
+        out = x.tolist()
+    a, b, c = out
     n2 = a * a + b * b + c * c
     if not math.isfinite(n2) or not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)):
         raise InvalidInputError(name, value, "a position vector of 3 finite numbers in m")
@@ -256,7 +262,9 @@ def lambert_all(
     if method == "izzo2015":
         sols = _izzo_mod.izzo2015_all(r1, r2, tof, mu, int(max_revs), bool(prograde))
         return [
-            LambertBranch(m, None if m == 0 else ("low" if low else "high"), np.array(v1), np.array(v2))
+            LambertBranch(
+                m, None if m == 0 else ("low" if low else "high"), np.array(v1), np.array(v2)
+            )
             for m, low, v1, v2 in sols
         ]
     out = [LambertBranch(0, None, *_lamberthub(r1, r2, tof, mu, 0, prograde, True))]

@@ -4,7 +4,9 @@ A :class:`Flow` integrates ``z = (x, lam)`` with heyoka's Taylor integrator.
 For a bang-bang model the switching function ``S`` is a terminal event: the
 integrator stops at each root (located to machine precision by heyoka's
 polynomial root finder), the throttle flips, the integration goes on to ``tf``.
-The arc sequence is an output.
+The arc sequence is an output.  A clamped smooth law (``build(..., clamp=True)``)
+is integrated the same way with three regimes switched at ``law = 0`` and
+``law = 1``.
 
 With ``stm=True`` the variational equations (``hy.var_ode_sys``, order 1,
 w.r.t. ``z0`` and the user parameters) are integrated alongside.  The STM is
@@ -47,7 +49,8 @@ _CACHE: weakref.WeakKeyDictionary[Model, dict[tuple, Any]] = weakref.WeakKeyDict
 @dataclass(frozen=True)
 class Arc:
     """One arc of constant throttle: ``[t_start, t_end]`` with throttle ``u``
-    (1.0 burn / 0.0 coast for bang-bang; ``nan`` for a smooth law)."""
+    (1.0 burn / 0.0 coast for bang-bang; ``nan`` for a smooth law or the interior
+    regime of a clamped law, whose saturated regimes are 0.0 and 1.0)."""
 
     t_start: float
     t_end: float
@@ -320,8 +323,9 @@ class Flow:
             Initial state and costate.
         params : array_like (np,)
             Runtime parameters.
-        u0 : {None, 0.0, 1.0}
-            Throttle on the first arc; None: from the sign of ``S(z0)``.
+        u0 : {None, 0.0, 1.0} (nan also for a clamped law)
+            Throttle (regime) on the first arc; None: from the sign of ``S(z0)``
+            (bang-bang) or the value of the law (clamped).
         """
         t0, z0, tf, p = self._iv(t0, z0, tf, params)
         u = self._u_initial(z0, p, u0)

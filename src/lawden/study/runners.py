@@ -107,13 +107,13 @@ def ascent_solver_available() -> bool:
 
 @dataclass(frozen=True)
 class ChainState:
-    """Warm state of the upper-stage runner: the last two solved cases of a chain.
+    """Warm state of the upper-stage runner: the last three solved cases of a chain.
 
     Attributes
     ----------
-    last, prev : ShootingSolution or None
-        Shooting solutions of the last and the one-before-last solved cases.
-    last_params, prev_params : tuple of (name, value) or None
+    last, prev, prev2 : ShootingSolution or None
+        Shooting solutions of the last, the one-before-last and the one before that solved cases.
+    last_params, prev_params, prev2_params : tuple of (name, value) or None
         Their SI inputs (sorted items), to recognize equal steps along the chain.
     """
 
@@ -121,49 +121,74 @@ class ChainState:
     last_params: tuple
     prev: Any = None
     prev_params: tuple | None = None
+    prev2: Any = None
+    prev2_params: tuple | None = None
 
     def then(self, sol: Any, params: Mapping[str, float]) -> ChainState:
         """The state after solving ``params`` with ``sol``."""
-        return ChainState(sol, tuple(sorted(params.items())), self.last, self.last_params)
+        return ChainState(sol, tuple(sorted(params.items())), self.last, self.last_params, self.prev,
+                          self.prev_params)
+
+    def equal_steps(self, params: Mapping[str, float]) -> int:
+        """How many of the last steps ``params`` continues with the same increment of every input (0-2)."""
+        pts = [x for x in (self.last_params, self.prev_params, self.prev2_params) if x is not None]
+        seq = [dict(params)] + [dict(x) for x in pts]  # newest first
+        n = 0
+        for i in range(len(seq) - 2):
+            a, b, c = seq[i + 2], seq[i + 1], seq[i]
+            if set(a) != set(c) or set(b) != set(c):
+                break
+            if not all(math.isclose(b[k] - a[k], c[k] - b[k], rel_tol=1e-9, abs_tol=1e-12 * max(abs(x), 1.0))
+                       for k, x in c.items()):
+                break
+            n += 1
+        return n
 
     def secant_applies(self, params: Mapping[str, float]) -> bool:
         """True when ``params`` continues the last step (same increment of every input)."""
-        if self.prev is None:
-            return False
-        a, b = dict(self.prev_params), dict(self.last_params)
-        if set(a) != set(params) or set(b) != set(params):
-            return False
-        for k, x in params.items():
-            d1, d2 = b[k] - a[k], x - b[k]
-            if not math.isclose(d1, d2, rel_tol=1e-9, abs_tol=1e-12 * max(abs(x), 1.0)):
-                return False
-        return True
+        return self.equal_steps(params) >= 1
+
+    def predict(self, params: Mapping[str, float]) -> Any:
+        """The start of the next case: a quadratic or secant prediction along equal steps, else ``last``."""
+        n = self.equal_steps(params)
+        if n >= 2:
+            return _extrapolate((self.last, self.prev, self.prev2), (3.0, -3.0, 1.0))
+        if n == 1:
+            return _secant_guess(self.last, self.prev)
+        return self.last
 
 
-def _secant_guess(last: Any, prev: Any) -> Any:
-    """Linear extrapolation of costate and switching times from two neighbours (SI, then scaled).
+def _extrapolate(sols: tuple, weights: tuple[float, ...]) -> Any:
+    """Polynomial extrapolation of costate and switching times to the next equal step (SI, then scaled).
 
-    A first-order predictor of the continuation along the chain (Allgower & Georg 1990, §2.2:
-    secant predictor); the Newton corrector (``resolve``) then starts closer to the solution.
-    ``last`` is returned unchanged when the two arc structures differ.
+    ``weights`` are those of the backward differences: (2, -1) linear (secant predictor), (3, -3, 1)
+    quadratic, newest solution first (Allgower & Georg 1990, §2.2 predictor; the Newton corrector,
+    ``resolve``, then starts closer to the solution).  The newest solution is returned unchanged when
+    the arc structures differ or the predicted switching times are not ordered.
     """
     from dataclasses import replace
 
     from lawden.ascent.shooting import Structure
 
+    last = sols[0]
     try:
-        s1, s2 = last.structure, prev.structure
-        if s1.u0 != s2.u0 or s1.ts.shape != s2.ts.shape:
+        s1 = last.structure
+        if any(x.structure.u0 != s1.u0 or x.structure.ts.shape != s1.ts.shape for x in sols[1:]):
             return last
     except AttributeError:  # not shooting solutions: no prediction
         return last
-    p = 2.0 * last.scaled.costate_to_si(last.p0) - prev.scaled.costate_to_si(prev.p0)
-    ts = 2.0 * s1.ts * last.scaled.tau - s2.ts * prev.scaled.tau  # [s]
-    tf = 2.0 * s1.tf * last.scaled.tau - s2.tf * prev.scaled.tau
+    p = sum(w * x.scaled.costate_to_si(x.p0) for w, x in zip(weights, sols, strict=True))
+    ts = sum(w * x.structure.ts * x.scaled.tau for w, x in zip(weights, sols, strict=True))  # [s]
+    tf = sum(w * x.structure.tf * x.scaled.tau for w, x in zip(weights, sols, strict=True))
     if ts.size and (np.any(np.diff(ts) <= 0) or ts[0] <= 0 or ts[-1] >= tf):
         return last
     tau = last.scaled.tau
     return replace(last, p0=last.scaled.costate_from_si(p), structure=Structure(s1.u0, ts / tau, tf / tau))
+
+
+def _secant_guess(last: Any, prev: Any) -> Any:
+    """Linear extrapolation (secant predictor) of costate and switching times from two neighbours."""
+    return _extrapolate((last, prev), (2.0, -1.0))
 
 
 #: keywords of ``lawden.ascent.solve.solve`` that receive a warm state, first match wins
@@ -190,10 +215,14 @@ class UpperStageRunner:
     it solves from scratch.  Figure ``continued`` is 1 when the warm start was used
     (the result's route is ``"warm-start"``).  A ``solve`` without a warm keyword
     (:data:`WARM_KEYWORDS`) means cold solves.
+
+    ``diagnostics`` is handed to ``solve`` (when it takes it): ``False`` (default) skips the
+    velocity losses, which no figure of this runner reports; every success is verified either way.
     """
 
     route: str = "auto"
     warm: bool = True
+    diagnostics: bool = False
     figures: tuple[str, ...] = ("final_mass_kg", "final_time_s", "propellant_kg", "nfev", "nflows",
                                 "residual_norm", "continued")
     parameters: Mapping[str, str] = field(
@@ -224,16 +253,16 @@ class UpperStageRunner:
         from lawden.ascent.solve import solve  # raises ImportError until the solver exists
 
         problem = self.problem(params)
+        keywords = inspect.signature(solve).parameters
+        opts: dict[str, Any] = {"diagnostics": self.diagnostics} if "diagnostics" in keywords else {}
         if self.warm and isinstance(warm, ChainState):
-            accepted = [k for k in WARM_KEYWORDS if k in inspect.signature(solve).parameters]
+            accepted = [k for k in WARM_KEYWORDS if k in keywords]
             if accepted:
-                start = warm.last
-                if warm.secant_applies(params):
-                    start = _secant_guess(warm.last, warm.prev)
-                res = solve(problem, route=self.route, **{accepted[0]: start})
+                start = warm.predict(params)
+                res = solve(problem, route=self.route, **opts, **{accepted[0]: start})
                 return self._figures(problem, res, params, warm)
             log.info("lawden.ascent.solve.solve takes none of %s: solving cold", WARM_KEYWORDS)
-        return self._figures(problem, solve(problem, route=self.route), params, None)
+        return self._figures(problem, solve(problem, route=self.route, **opts), params, None)
 
     @staticmethod
     def _figures(problem, res, params, state: ChainState | None) -> tuple[dict[str, Any], Any]:
