@@ -3,9 +3,9 @@
 Modules: ``elements`` (Cartesian, classical, equinoctial, modified equinoctial),
 ``anomalies`` (true / eccentric / mean), ``planar`` (Cerf 2012 polar and modified flat
 Earth maps, Jacobians, costate map), ``kepler`` (universal-variable propagation),
-``lambert`` (Izzo 2015 through lamberthub), ``maneuvers`` (impulsive costs) and ``j2``
+``lambert`` (Izzo 2015, pure-Python kernel ``izzo``; lamberthub only for ``method="lamberthub"``), ``maneuvers`` (impulsive costs) and ``j2``
 (secular rates).  Nothing here imports an application, the edge or matplotlib;
-lamberthub (numba) is imported lazily on the first Lambert solve.
+lamberthub (numba) is an optional cross-check, imported only when asked for.
 """
 
 from lawden.orbits.anomalies import (

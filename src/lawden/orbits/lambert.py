@@ -123,7 +123,12 @@ def _lambert_iv(r1, r2, tof, mu, revs, method):
 
 def _lamberthub(r1, r2, tof, mu, revs, prograde, low_path):
     """One solve by :func:`lamberthub.izzo2015` (numba; the cross-check back-end)."""
-    from lamberthub import izzo2015  # lazy: importing numba costs ~2 s
+    try:
+        from lamberthub import izzo2015  # lazy: importing numba costs ~2 s
+    except ImportError:  # an optional extra since the pure-Python kernel became the default
+        raise InvalidInputError(
+            "method", "lamberthub", "an installed lamberthub (pip install 'lawden[lamberthub]')"
+        ) from None
 
     try:
         v1, v2 = izzo2015(

@@ -1,0 +1,107 @@
+"""Warm states of a study's chains, kept beside its results file so that a resumed chain goes on warm.
+
+``<results>.warm.pkl`` holds, per chain, the warm state returned by the chain's last successful
+case (with that case's number, step and inputs).  It is rewritten atomically (temporary file,
+then ``os.replace``) after each successful case, so a kill leaves the previous complete version.
+
+On resume a saved state is used for a chain only when it is exactly the state an uninterrupted
+run would hand to the chain's first unfinished case: the saved case has a successful row in the
+results file, and every case of the chain between it and the first unfinished one has a failed
+row (a failure passes the last good state on).  Anything else (no file, another study, a stale or
+unreadable file, a results file edited by hand) means a cold restart of that chain, as before.
+
+The file is a pickle written by the study itself: load only the file next to your own results
+(it is removed when every case of the study has succeeded).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+import pickle
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+from lawden.study.sampling import Case
+from lawden.study.spec import Study
+
+log = logging.getLogger(__name__)
+
+SUFFIX = ".warm.pkl"
+_FORMAT = 1
+
+
+def warm_path(out: str | Path) -> Path:
+    """The warm-state file of the results file ``out``."""
+    return Path(str(out) + SUFFIX)
+
+
+def _key(study: Study) -> tuple:
+    return (_FORMAT, study.name, study.application, tuple(p.column for p in study.parameters), study.chain)
+
+
+def save_states(path: Path, study: Study, states: Mapping[int, tuple[Case, Any]]) -> None:
+    """Write ``{chain: (case, warm state)}`` atomically."""
+    data = {"key": _key(study),
+            "chains": {ch: {"case": c.index, "step": c.step, "inputs": dict(c.inputs), "state": w}
+                       for ch, (c, w) in states.items()}}
+    tmp = path.with_name(path.name + ".tmp")
+    with tmp.open("wb") as fh:
+        pickle.dump(data, fh, protocol=pickle.HIGHEST_PROTOCOL)
+    os.replace(tmp, path)
+
+
+def _same_inputs(a: Mapping[str, float], b: Mapping[str, float]) -> bool:
+    return set(a) == set(b) and all(math.isclose(a[k], b[k], rel_tol=1e-12, abs_tol=1e-300) for k in a)
+
+
+def resume_states(path: Path, study: Study, all_cases: Iterable[Case], rows: Iterable[Mapping[str, Any]],
+                  first_todo: Mapping[int, Case]) -> dict[int, Any]:
+    """Warm states to resume chains with (see the module docstring); ``{}`` when none applies.
+
+    Parameters
+    ----------
+    path : Path
+        The warm-state file.
+    all_cases : iterable of Case
+        The study's cases.
+    rows : iterable of dict
+        The last row of every finished case (:func:`lawden.study.results_file.load_results`).
+    first_todo : dict
+        Chain -> its first case to run now.
+    """
+    if not path.exists():
+        return {}
+    try:
+        with path.open("rb") as fh:
+            data = pickle.load(fh)  # noqa: S301 - the study's own file (module docstring)
+        if data.get("key") != _key(study):
+            log.warning("%s belongs to another study: resumed chains start cold", path)
+            return {}
+        saved = data["chains"]
+    except Exception as exc:  # noqa: BLE001 - an unreadable file only costs cold restarts
+        log.warning("warm states not read from %s (%s): resumed chains start cold", path, exc)
+        return {}
+    by_index = {c.index: c for c in all_cases}
+    ok = {int(r["case"]): bool(r["success"]) for r in rows}
+    out: dict[int, Any] = {}
+    for ch, first in first_todo.items():
+        e = saved.get(ch)
+        if e is None:
+            continue
+        c = by_index.get(e["case"])
+        if c is None or c.chain != ch or c.step != e["step"] or not _same_inputs(c.inputs, e["inputs"]):
+            continue
+        if not ok.get(c.index, False) or c.step >= first.step:
+            continue
+        between = [x for x in by_index.values() if x.chain == ch and c.step < x.step < first.step]
+        if all(ok.get(x.index) is False for x in between):
+            out[ch] = e["state"]
+    if out:
+        log.info("resuming %d chains warm from %s", len(out), path)
+    return out
+
+
+__all__ = ["SUFFIX", "warm_path", "save_states", "resume_states"]
