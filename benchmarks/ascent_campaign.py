@@ -16,8 +16,10 @@ Envelope (documented in docs/design/ascent-beyond-thesis.md):
 * GTO-to-GEO-type cases (10 %): ignition altitude 3000-5000 km, flight-path angle 20-35 deg,
   initial apogee altitude 40-90 % of GEO's, target GEO (35786 km), m0 5-15 t, TW 0.3-1.0,
   Isp 300-460 s (the thesis' GEO case is 4000 km, 30 deg, 10 t, TW 0.66, 350 s).
-* Final time: the bi-impulse transfer time plus the two boost durations at the nominal thrust
-  (eq. 140): ``t_f = d1 + tof + d2`` (:func:`lawden.ascent.impulsive.bi_impulse_for`).
+* Final time: the bi-impulse transfer time with the impulses at the centres of the boosts of
+  eq. 140 at the nominal thrust, the first boost starting at ignition:
+  ``t_f = tof + (d1 + d2) / 2`` (:func:`lawden.ascent.impulsive.bi_impulse_for`); or, with
+  ``--final-time optimal``, the free-final-time policy of ``solve``.
 
 Independent verification of a returned success: the initial state and costate, with the arcs as
 returned, are re-propagated with SciPy DOP853 (:func:`lawden.pmp.verify_flow`: final state,
@@ -86,8 +88,9 @@ def draw_case(rng: np.random.Generator, i: int, apogee_frac: float = 0.6) -> dic
             "thrust_N": tw * m0 * G0_STANDARD}
 
 
-def make_problem(c: dict[str, Any]) -> UpperStageProblem:
-    """The fixed-final-time problem of a case (t_f from the bi-impulse transfer)."""
+def make_problem(c: dict[str, Any], policy: str = "bi-impulse") -> UpperStageProblem:
+    """The problem of a case: ``policy="bi-impulse"``: fixed t_f from the bi-impulse transfer;
+    ``"optimal"``: the free-final-time policy of :func:`lawden.ascent.solve.solve`."""
     from lawden.ascent.impulsive import bi_impulse_for
 
     p = UpperStageProblem(
@@ -99,8 +102,10 @@ def make_problem(c: dict[str, Any]) -> UpperStageProblem:
     bi = bi_impulse_for(p)
     d1, d2 = bi.burn_durations(p.vehicle.thrust, p.vehicle.v_e, p.vehicle.m0)
     c["bi_impulse_tof_s"] = bi.tof
-    c["final_time_s"] = d1 + bi.tof + d2
-    return p.with_final_time(d1 + bi.tof + d2)
+    # the impulses sit at the burn centres: first burn [0, d1], second ends tof + (d1 + d2) / 2
+    tf = bi.tof + 0.5 * (d1 + d2)
+    c["final_time_s"] = tf
+    return p.with_final_time(tf) if policy == "bi-impulse" else p.with_final_time("optimal")
 
 
 def independent_check(problem: UpperStageProblem, res) -> tuple[bool, str]:
@@ -128,7 +133,8 @@ def direct_check(problem: UpperStageProblem, res) -> dict[str, Any]:
             "direct_time_s": time.perf_counter() - t}
 
 
-def run(cases: int, seed: int, direct_fraction: float = 0.1, apogee_frac: float = 0.6) -> dict[str, Any]:
+def run(cases: int, seed: int, direct_fraction: float = 0.1, apogee_frac: float = 0.6,
+        policy: str = "bi-impulse") -> dict[str, Any]:
     from lawden.ascent.solve import solve
 
     rng = np.random.default_rng(seed)
@@ -140,11 +146,12 @@ def run(cases: int, seed: int, direct_fraction: float = 0.1, apogee_frac: float 
         t = time.perf_counter()
         row: dict[str, Any] = {**c, "solved": False, "verified": False, "reason": ""}
         try:
-            p = make_problem(c)
+            p = make_problem(c, policy)
             res = solve(p)
             row["solved"] = bool(res.success)
             row["route"] = res.route
             row["final_mass_kg"] = res.final_mass_kg
+            row["final_time_s"] = res.final_time_s
             if res.success:
                 ok, why = independent_check(p, res)
                 row["verified"] = ok
@@ -172,12 +179,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--cases", type=int, default=50)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--direct-fraction", type=float, default=0.1)
+    ap.add_argument("--final-time", choices=("bi-impulse", "optimal"), default="bi-impulse",
+                    help="fixed t_f = tof + (d1 + d2) / 2 of the bi-impulse transfer, or 'optimal'")
     ap.add_argument("--apogee-frac", type=float, default=0.6,
                     help="LEO cases: initial apogee up to this fraction of the way to the target")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
-    out = run(a.cases, a.seed, a.direct_fraction, a.apogee_frac)
+    out = run(a.cases, a.seed, a.direct_fraction, a.apogee_frac, a.final_time)
     print(f"ascent campaign: {out['cases']} cases, seed {out['seed']}, apogee fraction {a.apogee_frac:g}, "
+          f"final time {a.final_time}, "
           f"{time.perf_counter() - t0:.1f} s")
     print(f"  solved and verified: {out['solved_and_verified']} / {out['cases']} = {100 * out['rate']:.1f} %")
     print(f"  false successes (returned successful, fail the independent check): {out['false_success']}")

@@ -5,7 +5,7 @@
 >>> round(res.final_mass_kg)                               # doctest: +SKIP
 6454
 
-Heavy modules (heyoka, lamberthub) are imported when a solve runs.
+Heavy modules (heyoka) are imported when a solve runs.
 """
 
 from lawden.ascent.problem import IgnitionState, Limits, Target, UpperStageProblem, Vehicle

@@ -36,6 +36,7 @@ import numpy as np
 from scipy import optimize
 
 from lawden.errors import InvalidInputError
+from lawden.orbits.izzo import LambertConvergenceError
 
 log = logging.getLogger(__name__)
 
@@ -106,7 +107,8 @@ def _dv_total(x0: np.ndarray, theta_f: float, tof: float, r_f: float, v_f: float
     cf, sf = math.cos(th), math.sin(th)
     try:
         v1, v2 = _lambert(mu, (r0 * c0, r0 * s0, 0.0), (r_f * cf, r_f * sf, 0.0), tof)
-    except Exception:  # no transfer (degenerate geometry, no convergence): not a candidate
+    except (InvalidInputError, LambertConvergenceError):
+        # no transfer (collinear geometry, non-positive time, no convergence): not a candidate
         return None
     v1x, v1y, v2x, v2y = float(v1[0]), float(v1[1]), float(v2[0]), float(v2[1])
     if not all(math.isfinite(q) for q in (v1x, v1y, v2x, v2y)):

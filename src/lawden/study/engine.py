@@ -30,6 +30,7 @@ from lawden.results import Result, Status
 from lawden.study.results_file import ResultsWriter, finished_cases, load_results, row_for
 from lawden.study.sampling import Case, cases
 from lawden.study.spec import Study
+from lawden.study.warm_file import load_states, resume_states, save_states, warm_path
 
 log = logging.getLogger(__name__)
 
@@ -143,6 +144,7 @@ def run_study(
     retry_failed: bool = False,
     on_row: Callable[[dict[str, Any]], None] | None = None,
     max_workers: int | None = None,
+    save_warm: bool = True,
 ) -> StudyResult:
     """Run every unfinished case of ``study``, appending rows to ``out``.
 
@@ -163,6 +165,10 @@ def run_study(
         On resume, run again the cases whose last row failed.
     on_row : callable, optional
         Called in this process with every new row (progress display).
+    save_warm : bool
+        Keep each chain's last warm state in ``<out>.warm.pkl`` (:mod:`lawden.study.warm_file`),
+        so that a resumed chain goes on warm from where it stopped (it is removed once every case
+        has succeeded).  False: a resumed chain restarts cold.
 
     Returns
     -------
@@ -178,13 +184,18 @@ def run_study(
         chains.setdefault(c.chain, deque()).append(c)
     log.info("study %s: %d cases, %d finished in %s, %d to run in %d chains",
              study.name, len(all_cases), len(done), out, len(todo), len(chains))
+    wfile = warm_path(out) if warm_start and save_warm else None
+    warm: dict[int, Any] = {}
+    saved: dict[int, tuple[Case, Any]] = {}  # chain -> (case, warm state) of its last success
+    if wfile is not None and done:
+        saved = load_states(wfile, study, all_cases)
+        warm = resume_states(saved, all_cases, load_results(out), {ch: q[0] for ch, q in chains.items()})
     own = executor is None
     if own:
         executor = cf.ProcessPoolExecutor(max_workers=max_workers)
     n_run = 0
     try:
         with ResultsWriter(out, study) as writer:
-            warm: dict[int, Any] = {}
             in_flight: dict[cf.Future, Case] = {}
 
             def submit(chain: int) -> None:
@@ -205,6 +216,13 @@ def run_study(
                     n_run += 1
                     if outcome["success"]:
                         warm[c.chain] = outcome["warm_out"]
+                        if wfile is not None and outcome["warm_out"] is not None:
+                            saved[c.chain] = (c, outcome["warm_out"])
+                            try:
+                                save_states(wfile, study, saved)
+                            except (OSError, pickle.PicklingError) as exc:
+                                log.warning("warm states not saved to %s: %s", wfile, exc)
+                                wfile = None
                     else:
                         log.warning("case %d failed: %s", c.index, outcome["error"])
                     if on_row is not None:
@@ -216,6 +234,9 @@ def run_study(
     rows = load_results(out)
     n_failed = sum(1 for r in rows if not r["success"])
     ok = n_failed == 0 and len(rows) == len(all_cases)
+    if ok and warm_start and save_warm:
+        with contextlib.suppress(OSError):
+            warm_path(out).unlink(missing_ok=True)
     return StudyResult(
         success=ok,
         status=int(Status.CONVERGED if ok else Status.STALLED),

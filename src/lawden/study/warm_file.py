@@ -57,20 +57,10 @@ def _same_inputs(a: Mapping[str, float], b: Mapping[str, float]) -> bool:
     return set(a) == set(b) and all(math.isclose(a[k], b[k], rel_tol=1e-12, abs_tol=1e-300) for k in a)
 
 
-def resume_states(path: Path, study: Study, all_cases: Iterable[Case], rows: Iterable[Mapping[str, Any]],
-                  first_todo: Mapping[int, Case]) -> dict[int, Any]:
-    """Warm states to resume chains with (see the module docstring); ``{}`` when none applies.
+def load_states(path: Path, study: Study, all_cases: Iterable[Case]) -> dict[int, tuple[Case, Any]]:
+    """The saved ``{chain: (case, warm state)}`` of ``study`` (entries checked against its cases).
 
-    Parameters
-    ----------
-    path : Path
-        The warm-state file.
-    all_cases : iterable of Case
-        The study's cases.
-    rows : iterable of dict
-        The last row of every finished case (:func:`lawden.study.results_file.load_results`).
-    first_todo : dict
-        Chain -> its first case to run now.
+    ``{}`` when the file is absent, unreadable or another study's.
     """
     if not path.exists():
         return {}
@@ -80,28 +70,49 @@ def resume_states(path: Path, study: Study, all_cases: Iterable[Case], rows: Ite
         if data.get("key") != _key(study):
             log.warning("%s belongs to another study: resumed chains start cold", path)
             return {}
-        saved = data["chains"]
+        saved = dict(data["chains"])
     except Exception as exc:  # noqa: BLE001 - an unreadable file only costs cold restarts
         log.warning("warm states not read from %s (%s): resumed chains start cold", path, exc)
         return {}
     by_index = {c.index: c for c in all_cases}
-    ok = {int(r["case"]): bool(r["success"]) for r in rows}
-    out: dict[int, Any] = {}
-    for ch, first in first_todo.items():
-        e = saved.get(ch)
-        if e is None:
-            continue
-        c = by_index.get(e["case"])
-        if c is None or c.chain != ch or c.step != e["step"] or not _same_inputs(c.inputs, e["inputs"]):
-            continue
-        if not ok.get(c.index, False) or c.step >= first.step:
-            continue
-        between = [x for x in by_index.values() if x.chain == ch and c.step < x.step < first.step]
-        if all(ok.get(x.index) is False for x in between):
-            out[ch] = e["state"]
-    if out:
-        log.info("resuming %d chains warm from %s", len(out), path)
+    out: dict[int, tuple[Case, Any]] = {}
+    for ch, e in saved.items():
+        c = by_index.get(e.get("case"))
+        if c is not None and c.chain == ch and c.step == e.get("step") and _same_inputs(c.inputs, e["inputs"]):
+            out[ch] = (c, e["state"])
     return out
 
 
-__all__ = ["SUFFIX", "warm_path", "save_states", "resume_states"]
+def resume_states(saved: Mapping[int, tuple[Case, Any]], all_cases: Iterable[Case],
+                  rows: Iterable[Mapping[str, Any]], first_todo: Mapping[int, Case]) -> dict[int, Any]:
+    """Warm states to resume chains with (see the module docstring); ``{}`` when none applies.
+
+    Parameters
+    ----------
+    saved : dict
+        :func:`load_states` of the warm-state file.
+    all_cases : iterable of Case
+        The study's cases.
+    rows : iterable of dict
+        The last row of every finished case (:func:`lawden.study.results_file.load_results`).
+    first_todo : dict
+        Chain -> its first case to run now.
+    """
+    cs = list(all_cases)
+    ok = {int(r["case"]): bool(r["success"]) for r in rows}
+    out: dict[int, Any] = {}
+    for ch, first in first_todo.items():
+        if ch not in saved:
+            continue
+        c, state = saved[ch]
+        if not ok.get(c.index, False) or c.step >= first.step:
+            continue
+        between = [x for x in cs if x.chain == ch and c.step < x.step < first.step]
+        if all(ok.get(x.index) is False for x in between):
+            out[ch] = state
+    if out:
+        log.info("resuming %d chains warm", len(out))
+    return out
+
+
+__all__ = ["SUFFIX", "warm_path", "save_states", "load_states", "resume_states"]
