@@ -36,6 +36,7 @@ Run: ``/tmp/venv/bin/python benchmarks/ascent_campaign.py --cases 50 --seed 0 [-
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import logging
 import math
 import statistics
@@ -127,14 +128,64 @@ def direct_check(problem: UpperStageProblem, res) -> dict[str, Any]:
 
     structure = tuple(a["kind"] for a in res.arcs)
     t = time.perf_counter()
-    d = solve_direct(problem, n_intervals=150, structure=structure)
+    try:  # at the indirect solution's final time (the direct method has a fixed t_f)
+        d = solve_direct(problem, final_time=float(res.final_time_s), n_intervals=150, structure=structure)
+    except Exception as exc:
+        return {"direct_success": False, "direct_mass_kg": float("nan"), "indirect_mass_kg": res.final_mass_kg,
+                "difference_kg": float("nan"), "direct_time_s": time.perf_counter() - t,
+                "error": f"{type(exc).__name__}: {exc}"}
     return {"direct_success": bool(d.success), "direct_mass_kg": float(d.final_mass),
             "indirect_mass_kg": float(res.final_mass_kg), "difference_kg": float(d.final_mass - res.final_mass_kg),
             "direct_time_s": time.perf_counter() - t}
 
 
+@dataclasses.dataclass
+class FallbackResult:
+    """What :func:`final_coast_fallback` returns (the fields the campaign reads)."""
+
+    success: bool
+    kind: str
+    solution: Any
+    final_mass_kg: float
+    final_time_s: float
+    arcs: list
+    message: str
+    route: str = "final-coast prototype"
+
+
+def final_coast_fallback(problem: UpperStageProblem) -> FallbackResult | None:
+    """PROTOTYPE of a proposed change to ``lawden.ascent.solve`` (not the default route).
+
+    When the fixed final time exceeds the free-final-time optimum t_f*, the optimum of the fixed-t_f
+    problem is the free optimum followed by a coast on the (circular) target orbit from t_f* to t_f:
+    burn-coast-burn-coast.  At t_f*, H = 0 and H_0 = lam_phi v / r = 0, so S = 0 there and the
+    switch is regular.  The composed solution is checked by the solver's own verifier
+    (:func:`lawden.ascent.verify.verify_solution`); the campaign then applies its independent check.
+    """
+    from lawden.ascent.shooting import Structure, polar_flow
+    from lawden.ascent.solve import solve
+    from lawden.ascent.verify import verify_solution
+
+    ro = solve(problem.with_final_time("optimal"))
+    if not ro.success or ro.final_time_s >= float(problem.final_time):
+        return None
+    so = ro.solution
+    s, st = so.scaled, so.structure
+    tf = float(problem.final_time) / s.tau
+    ts = np.concatenate([st.ts, [st.tf]])
+    u_last = st.u0 if st.ts.size % 2 == 0 else 1.0 - st.u0
+    if u_last < 0.5:  # ends with a coast already: extend it
+        ts = st.ts.copy()
+    zf = polar_flow().with_structure(0.0, so.z0, ts, tf, s.params, st.u0).zf
+    sol = dataclasses.replace(so, structure=Structure(st.u0, ts, tf), free_tf=False, zf=zf)
+    rep = verify_solution(sol, problem)
+    arcs = [{"kind": "burn" if u > 0.5 else "coast", "start_s": a * s.tau, "end_s": b * s.tau}
+            for a, b, u in sol.structure.arcs]
+    return FallbackResult(rep.ok, rep.kind, sol, float(zf[4] * s.M), tf * s.tau, arcs, rep.message)
+
+
 def run(cases: int, seed: int, direct_fraction: float = 0.1, apogee_frac: float = 0.6,
-        policy: str = "bi-impulse") -> dict[str, Any]:
+        policy: str = "bi-impulse", fallback: bool = False) -> dict[str, Any]:
     from lawden.ascent.solve import solve
 
     rng = np.random.default_rng(seed)
@@ -148,6 +199,10 @@ def run(cases: int, seed: int, direct_fraction: float = 0.1, apogee_frac: float 
         try:
             p = make_problem(c, policy)
             res = solve(p)
+            if fallback and not res.success and p.final_time != "optimal":
+                fb = final_coast_fallback(p)
+                if fb is not None and fb.success:
+                    res = fb
             row["solved"] = bool(res.success)
             row["route"] = res.route
             row["final_mass_kg"] = res.final_mass_kg
@@ -159,7 +214,7 @@ def run(cases: int, seed: int, direct_fraction: float = 0.1, apogee_frac: float 
                 if c["index"] in direct_idx:
                     row["direct"] = direct_check(p, res)
             else:
-                row["reason"] = f"{res.status.name}: {res.message}"
+                row["reason"] = f"{getattr(res.status, 'name', res.status)}: {res.message}"
         except Exception as exc:  # a crash is a failure with its reason, never a silent skip
             row["reason"] = f"exception {type(exc).__name__}: {exc}"
             logging.debug(traceback.format_exc())
@@ -181,13 +236,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--direct-fraction", type=float, default=0.1)
     ap.add_argument("--final-time", choices=("bi-impulse", "optimal"), default="bi-impulse",
                     help="fixed t_f = tof + (d1 + d2) / 2 of the bi-impulse transfer, or 'optimal'")
+    ap.add_argument("--fallback-final-coast", action="store_true",
+                    help="PROTOTYPE (not the default route): on a rejected fixed-t_f solve, the free optimum + a "
+                         "coast on the target orbit")
     ap.add_argument("--apogee-frac", type=float, default=0.6,
                     help="LEO cases: initial apogee up to this fraction of the way to the target")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
-    out = run(a.cases, a.seed, a.direct_fraction, a.apogee_frac, a.final_time)
+    out = run(a.cases, a.seed, a.direct_fraction, a.apogee_frac, a.final_time, a.fallback_final_coast)
     print(f"ascent campaign: {out['cases']} cases, seed {out['seed']}, apogee fraction {a.apogee_frac:g}, "
-          f"final time {a.final_time}, "
+          f"final time {a.final_time}, fallback {'final-coast prototype' if a.fallback_final_coast else 'none'}, "
           f"{time.perf_counter() - t0:.1f} s")
     print(f"  solved and verified: {out['solved_and_verified']} / {out['cases']} = {100 * out['rate']:.1f} %")
     print(f"  false successes (returned successful, fail the independent check): {out['false_success']}")
@@ -197,6 +255,9 @@ def main(argv: list[str] | None = None) -> int:
         d = r["direct"]
         print(f"  direct check case {r['index']}: indirect {d['indirect_mass_kg']:.2f} kg, direct "
               f"{d['direct_mass_kg']:.2f} kg (success {d['direct_success']}), difference {d['difference_kg']:+.3f} kg")
+    n_fb = sum(1 for r in out["rows"] if r.get("route") == "final-coast prototype" and r["verified"])
+    if n_fb:
+        print(f"  of which solved by the final-coast prototype: {n_fb}")
     fails = [r for r in out["rows"] if not (r["solved"] and r["verified"])]
     for r in fails:
         keys = ("kind", "h0_km", "gamma_deg", "v0_mps", "apogee0_km", "target_km", "m0_kg", "tw", "isp_s")

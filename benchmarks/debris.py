@@ -22,7 +22,7 @@ from lawden.debris import campaign, plan, read_catalog
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE4 = ROOT / "examples" / "debris" / "cerf2012_11.csv"
-GTOC9 = Path("/work/shared/data/gtoc9/debris_data.txt")
+GTOC9 = Path(__file__).resolve().parents[1] / "examples/debris/gtoc9/debris_data.txt"
 
 
 def main(n_sub: int = 10, seed: int = 2026) -> None:

@@ -27,7 +27,7 @@ from lawden.study import SerialExecutor, run_study, study_from_table
 from lawden.study.catalog import transfer_table
 from lawden.study.runners import ascent_solver_available
 
-GTOC9 = "/work/shared/data/gtoc9/debris_data.txt"
+GTOC9 = str(Path(__file__).resolve().parents[1] / "examples/debris/gtoc9/debris_data.txt")
 
 
 def ascent_doc(n_thrust: int, n_isp: int) -> dict:

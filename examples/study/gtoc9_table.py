@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures as cf
+from pathlib import Path
 
 import numpy as np
 
@@ -16,7 +17,7 @@ from lawden.constants import DAY
 from lawden.debris.catalog import read_gtoc9
 from lawden.study.catalog import load_transfer_table, transfer_table
 
-GTOC9 = "/work/shared/data/gtoc9/debris_data.txt"
+GTOC9 = str(Path(__file__).resolve().parents[1] / "debris/gtoc9/debris_data.txt")
 
 
 def main() -> None:

@@ -9,7 +9,7 @@ from lawden.debris import campaign, read_catalog
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLE4 = ROOT / "examples" / "debris" / "cerf2012_11.csv"
-GTOC9 = Path("/work/shared/data/gtoc9/debris_data.txt")
+GTOC9 = Path(__file__).resolve().parents[2] / "examples/debris/gtoc9/debris_data.txt"
 TLE = ROOT / "examples" / "debris" / "sso_synthetic.tle"
 
 

@@ -12,7 +12,7 @@ from lawden.errors import CaseFileError, InvalidInputError
 from lawden.orbits.j2 import raan_rate
 
 ROOT = Path(__file__).resolve().parents[2]
-GTOC9 = Path("/work/shared/data/gtoc9/debris_data.txt")
+GTOC9 = Path(__file__).resolve().parents[2] / "examples/debris/gtoc9/debris_data.txt"
 TLE = ROOT / "examples" / "debris" / "sso_synthetic.tle"
 
 
@@ -58,7 +58,6 @@ def test_toml(tmp_path):
         read_catalog(p)
 
 
-@pytest.mark.skipif(not GTOC9.is_file(), reason="shared GTOC9 data not present")
 def test_gtoc9_common_epoch():
     """123 objects brought to the latest epoch; a RAAN moves by its J2 secular rate times dt."""
     cat = read_gtoc9(GTOC9, j2=J2_CERF_PRINTED)

@@ -45,3 +45,15 @@ def test_malformed_catalog_error(tmp_path):
     r = runner.invoke(app, ["debris", "plan", str(bad), "--select", "2", "--duration", "100"])
     assert r.exit_code != 0
     assert "line 3" in str(r.exception) and "i_deg" in str(r.exception)
+
+
+def test_plan_with_start_node_and_operations(tmp_path):
+    out = tmp_path / "p.json"
+    r = runner.invoke(app, ["debris", "plan", str(TABLE4), "--select", "3", "--duration", "300",
+                            "--method", "exact", "--start", "7000,98.4,176", "--t-deorb", "1",
+                            "--dv-deorb", "50", "--json", str(out)])
+    assert r.exit_code == 0, r.output
+    d = json.loads(out.read_text())
+    assert d["path"][0] == "start" and len(d["legs"]) == 3
+    assert abs(sum(leg["dv_mps"] for leg in d["legs"]) + 3 * 50.0 - d["total_dv_mps"]) < 1e-6
+    assert d["total_duration_days"] <= 300.0 + 1e-6

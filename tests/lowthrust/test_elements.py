@@ -1,8 +1,8 @@
 """Element sets: conversions, B = ds/dv (RTN or inertial) and A = ds/dt along Kepler + J2."""
 
+import heyoka as hy
 import numpy as np
 import pytest
-import heyoka as hy
 
 from lawden.errors import InvalidInputError
 from lawden.lowthrust import elements as E

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,7 +15,7 @@ from lawden.debris.transfer import leg_cost_for_duration
 from lawden.study import SerialExecutor
 from lawden.study.catalog import DriftPairCost, load_transfer_table, transfer_table
 
-GTOC9 = "/work/shared/data/gtoc9/debris_data.txt"
+GTOC9 = str(Path(__file__).resolve().parents[2] / "examples/debris/gtoc9/debris_data.txt")
 DATES = (0.0, 20 * DAY)
 
 

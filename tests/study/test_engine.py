@@ -235,3 +235,88 @@ def test_dask_executor_arguments_and_missing_extra():
         with pytest.raises(ImportError, match=r"\[dask\] extra"):
             with dask_executor(local_cluster=2):
                 pass
+
+
+@dataclass(frozen=True)
+class Interrupted(ImpulsiveTransferRunner):
+    """The impulsive runner, interrupted (KeyboardInterrupt: not a case failure) at its ``after``-th call."""
+
+    after: int = 9
+    calls: list = field(default_factory=list)
+
+    def __call__(self, params, warm=None):
+        self.calls.append(warm)
+        if len(self.calls) == self.after:
+            raise KeyboardInterrupt
+        return super().__call__(params, warm)
+
+
+def test_resumed_chains_go_on_warm_from_the_saved_states(study_file, tmp_path):
+    import shutil
+
+    from lawden.study.warm_file import warm_path
+
+    s = load_study(study_file)
+    ref = run_study(s, tmp_path / "ref.csv", SerialExecutor())
+    assert not warm_path(tmp_path / "ref.csv").exists()  # removed once every case succeeded
+    out = tmp_path / "r.csv"
+    with pytest.raises(KeyboardInterrupt):
+        run_study(s, out, SerialExecutor(), runner=Interrupted())
+    assert warm_path(out).exists()
+    before = load_results(out)
+    assert 4 <= len(before) < 20
+    cold_copy = tmp_path / "cold.csv"
+    shutil.copy(out, cold_copy)
+    res = run_study(s, out, SerialExecutor())
+    assert res.success and res.n_resumed == len(before)
+    # every row, the resumed ones included, is the row of the uninterrupted run: same warm starts,
+    # same Newton iterations (the chains went on from the saved states, not from cold)
+    for a, b in zip(ref.rows, res.rows, strict=True):
+        _same_figures(a, b)
+        assert a["warm"] == b["warm"] and a["iterations"] == b["iterations"]
+    # without the saved states, the first resumed case of a chain that had one starts cold
+    again = run_study(s, cold_copy, SerialExecutor(), save_warm=False)
+    assert again.success
+    differ = [(a["case"], b["case"]) for a, b in zip(ref.rows, again.rows, strict=True) if a["warm"] != b["warm"]]
+    assert differ  # what the saved states were for
+
+
+def test_stale_warm_states_are_not_used(study_file, tmp_path):
+    from lawden.study.warm_file import warm_path
+
+    s = load_study(study_file)
+    out = tmp_path / "r.csv"
+    with pytest.raises(KeyboardInterrupt):
+        run_study(s, out, SerialExecutor(), runner=Interrupted(after=15))
+    # cut the results file back: the saved states are now ahead of the rows
+    text = out.read_text().splitlines(keepends=True)
+    out.write_text("".join(text[:6]))
+    assert warm_path(out).exists()
+    res = run_study(s, out, SerialExecutor())
+    assert res.success and res.n_resumed == 5
+    # no case was handed a state saved for a later case of its chain: rows equal the cold-resumed run
+    cold = tmp_path / "cold.csv"
+    cold.write_text("".join(text[:6]))
+    want = run_study(s, cold, SerialExecutor(), save_warm=False)
+    for a, b in zip(want.rows, res.rows, strict=True):
+        _same_figures(a, b)
+        assert a["warm"] == b["warm"] and a["iterations"] == b["iterations"]
+    assert not warm_path(out).exists()
+
+
+def test_a_retried_case_is_not_handed_a_later_cases_state(study_file, tmp_path):
+    from lawden.study.warm_file import load_states, warm_path
+
+    doc = load_toml(study_file)
+    doc["parameter"][1]["values"] = [0, 14, 200]  # 200 deg: InvalidInputError, the case fails
+    s = study_from_table(doc, "s.toml")
+    out = tmp_path / "r.csv"
+    run_study(s, out, SerialExecutor())
+    saved = load_states(warm_path(out), s, cases(s))
+    failed = {r["case"] for r in load_results(out) if not r["success"]}
+    late = [c for c in cases(s) if c.index in failed and c.chain in saved and saved[c.chain][0].step > c.step]
+    assert late  # failed cases followed by a success of their chain
+    retry = run_study(s, out, SerialExecutor(), retry_failed=True)
+    assert retry.n_run == len(failed)
+    rows = {r["case"]: r for r in retry.rows}
+    assert all(rows[c.index]["warm"] is False for c in late)

@@ -25,6 +25,7 @@ def plan_cmd(
     alt_max: float = typer.Option(1200.0, "--alt-max", help="Highest drift altitude [km]."),
     t_deorb: float = typer.Option(0.0, "--t-deorb", help="Operations duration per debris [days]."),
     dv_deorb: float = typer.Option(0.0, "--dv-deorb", help="Operations delta-v per debris [m/s]."),
+    start: str = typer.Option(None, "--start", help="Fictitious start node (injection orbit) 'a_km,i_deg,raan_deg'."),
     fmt: str = typer.Option(None, "--format", help="Force the catalog format: csv, toml, gtoc9, tle."),
     json_out: Path = typer.Option(None, "--json", help="Write the result as JSON here."),  # noqa: B008
     plot: Path = typer.Option(None, "--plot", help="Write the figures (RAAN, drift altitudes, cost) to this PNG."),  # noqa: B008
@@ -49,9 +50,20 @@ def plan_cmd(
             raise InvalidInputError("--j2", j2, "'printed', 'wgs84' or a number") from None
     kw = {"j2": j2v} if (fmt in ("gtoc9", "tle") or catalog.suffix.lower() not in (".csv", ".toml")) else {}
     cat = read_catalog(catalog, fmt, **kw)
+    start_node = None
+    if start is not None:
+        import math
+
+        from lawden.debris import Debris
+
+        try:
+            a_km, i_deg, raan_deg = (float(x) for x in start.split(","))
+        except ValueError:
+            raise InvalidInputError("--start", start, "'a_km,i_deg,raan_deg'") from None
+        start_node = Debris(id="start", a=a_km * 1e3, ecc=0.0, inc=math.radians(i_deg), raan=math.radians(raan_deg))
     camp = DebrisCampaign(catalog=cat, n_select=select, duration=duration * DAY, j2=j2v,
                           a_min=R_EQ_EARTH + alt_min * 1e3, a_max=R_EQ_EARTH + alt_max * 1e3,
-                          t_deorb=t_deorb * DAY, dv_deorb=dv_deorb)
+                          t_deorb=t_deorb * DAY, dv_deorb=dv_deorb, start=start_node)
     res = plan(camp, method=method)
     con = Console()
     if not res.success:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Annotated
 
 import typer
 
@@ -11,11 +12,11 @@ app = typer.Typer(no_args_is_help=True)
 
 @app.command("solve")
 def solve_cmd(
-    case: Path = typer.Argument(..., help="TOML case file (see examples/lowthrust)."),
-    objective: str = typer.Option(None, "--objective", help="time | energy | fuel (overrides the case)."),
-    elements: str = typer.Option(None, "--elements", help="cartesian | keplerian | equinoctial | mee."),
-    json_out: Path = typer.Option(None, "--json", help="Write the result as JSON."),
-    plot: Path = typer.Option(None, "--plot", help="Write elements, throttle/S and the transfer to PNG."),
+    case: Annotated[Path, typer.Argument(help="TOML case file (see examples/lowthrust).")],
+    objective: Annotated[str | None, typer.Option("--objective", help="time | energy | fuel (overrides the case).")] = None,
+    elements: Annotated[str | None, typer.Option("--elements", help="cartesian | keplerian | equinoctial | mee.")] = None,
+    json_out: Annotated[Path | None, typer.Option("--json", help="Write the result as JSON.")] = None,
+    plot: Annotated[Path | None, typer.Option("--plot", help="Write elements, throttle/S and the transfer to PNG.")] = None,
 ) -> None:
     """Solve a low-thrust case: minimum energy, the eps ladder to minimum fuel, or minimum time."""
     from lawden.errors import InvalidInputError

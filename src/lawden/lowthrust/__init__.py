@@ -1,1 +1,40 @@
-"""lawden.lowthrust."""
+"""Low-thrust transfers: the unified element-based indirect formulation.
+
+Gonzalo, Bombardelli and Topputo (seed 001): the dynamics of any element set as
+ds/dt = B(s) f + A(s); every costate contribution through Psi = sqrt(lam^T B B^T lam);
+minimum time, minimum energy and minimum fuel (eps homotopy) on the Pontryagin engine.
+
+>>> from lawden.lowthrust import earth_mars, solve_fuel          # doctest: +SKIP
+>>> r = solve_fuel(earth_mars(), "cartesian")                      # doctest: +SKIP
+>>> round(r.final_mass_kg, 2)                                      # doctest: +SKIP
+603.94
+"""
+
+from lawden.lowthrust import elements
+from lawden.lowthrust.problem import LowThrustProblem, Target, earth_mars, gto_geo
+from lawden.lowthrust.solve import (
+    LowThrustResult,
+    random_costate,
+    solve,
+    solve_energy,
+    solve_fuel,
+    solve_time,
+    thrust_ladder,
+)
+from lawden.lowthrust.system import PMPSystem
+
+__all__ = [
+    "elements",
+    "LowThrustProblem",
+    "Target",
+    "earth_mars",
+    "gto_geo",
+    "LowThrustResult",
+    "PMPSystem",
+    "random_costate",
+    "solve",
+    "solve_energy",
+    "solve_fuel",
+    "solve_time",
+    "thrust_ladder",
+]

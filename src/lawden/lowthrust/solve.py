@@ -263,7 +263,8 @@ def _tf_guess(problem: LowThrustProblem) -> float:
 
 def thrust_ladder(problem: LowThrustProblem, T_end: float, y0, *, elements="mee", tol=1e-12,
                   step=0.1, step_min=1e-3, step_max=0.2, callback=None, jac="fd",
-                  max_tf_jump: float = 0.02) -> LowThrustResult:
+                  max_tf_jump: float = 0.02, max_hops: int = 5, hop: float = 0.05,
+                  hop_starts: int = 30, seed: int = 7) -> LowThrustResult:
     """Minimum-time continuation on the thrust level, in log T, from ``problem.T_max`` to ``T_end``.
 
     Warm start by secant extrapolation of the two last solutions (in log T); the step is
@@ -281,6 +282,7 @@ def thrust_ladder(problem: LowThrustProblem, T_end: float, y0, *, elements="mee"
     if not res.success:
         return _fail(res, "first thrust level did not converge", hist, t)
     pts = [(x0, np.asarray(res.unknowns, float))]
+    hops = 0
     x = x0
     h = step
     while sgn * (x1 - x) > 1e-12:
@@ -318,6 +320,27 @@ def thrust_ladder(problem: LowThrustProblem, T_end: float, y0, *, elements="mee"
             _TRANSCRIPTIONS.pop((pb, str(elements), "time", False, tol), None) if len(pts) > 3 else None
         else:
             h *= 0.5
+            if h < step_min and hops < max_hops:
+                # the followed extremal folds back (measured on GTO -> GEO near 23.4 N, where
+                # another family of extremals becomes the minimum): multi-start just below
+                # the fold with tf from tf * T of the last solution, keep the least tf.
+                hops += 1
+                xh = x + sgn * hop
+                pbh = problem.with_thrust(math.exp(xh)).with_tof(None)
+                tfT = pts[-1][1][-1] * math.exp(x)
+                hopres = solve_time(pbh, elements, None, tol=tol, jac=jac, starts=hop_starts, keep=3,
+                                    seed=seed + hops, tf_guess=tfT / math.exp(xh))
+                hist.append({"T_max": math.exp(xh), "success": hopres.success, "hop": hops,
+                             "residual_norm": hopres.residual_norm,
+                             "tf_h": hopres.final_time_s / 3600.0})
+                log.info("thrust ladder hop %s", hist[-1])
+                if hopres.success:
+                    pts = [(xh, np.asarray(hopres.unknowns, float))]
+                    x, h = xh, step
+                    last = (transcription(pbh, elements, "time", False, tol),
+                            {"x": pts[-1][1], "success": True, "message": hopres.message,
+                             "residual_norm": hopres.residual_norm})
+                    continue
             if h < step_min:
                 r = _result(trn, sol, 1.0, hist, t)
                 r.success, r.status = False, int(Status.CONTINUATION_STOPPED)

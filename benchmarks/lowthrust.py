@@ -1,0 +1,105 @@
+"""Low-thrust benchmarks (issue 7).  Ratios against a peer measured in the same run.
+
+    python benchmarks/lowthrust.py [--n 100] [--ladder]
+
+1. Earth -> Mars from scratch: success rate and median wall time over ``n`` random initial
+   costates (minimum energy, then the eps ladder and the bang-bang solve), final mass.
+2. One shooting-Jacobian evaluation: analytic STM (variational equations) vs forward
+   finite differences on the plain flow, Earth -> Mars (Cartesian, eps = 0.1) and
+   GTO -> GEO (MEE, minimum time).
+3. ``--ladder``: wall time of the whole GTO -> GEO thrust ladder 60 N -> 0.7 N.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+from lawden.lowthrust.problem import earth_mars, gto_geo
+from lawden.lowthrust.shooting import fd_jacobian
+from lawden.lowthrust.solve import (
+    random_costate,
+    solve_energy,
+    solve_fuel,
+    solve_time,
+    transcription,
+)
+
+
+def earth_mars_random(n: int, seed: int = 12345) -> None:
+    pb = earth_mars()
+    tr = transcription(pb, "cartesian", "energy")
+    tr.flow.compile()
+    transcription(pb, "cartesian", "fuel").flow.compile()
+    transcription(pb, "cartesian", "fuel", True).flow.compile()
+    rng = np.random.default_rng(seed)
+    times, masses, ok = [], [], 0
+    for _ in range(n):
+        p0 = random_costate(tr.n, rng)
+        t = time.perf_counter()
+        e = solve_energy(pb, "cartesian", p0)
+        f = solve_fuel(pb, "cartesian", energy=e) if e.success else e
+        dt = time.perf_counter() - t
+        good = f.success and f.eps == 0.0 and abs(f.final_mass_kg - 603.935) < 0.05
+        ok += good
+        times.append(dt)
+        if good:
+            masses.append(f.final_mass_kg)
+    print(f"Earth->Mars from {n} random costates: success {ok}/{n} = {100 * ok / n:.0f} %, "
+          f"median wall time {statistics.median(times):.2f} s (warm, compiled), "
+          f"final mass {np.mean(masses) if masses else float('nan'):.4f} kg")
+
+
+def jacobian_cost(tr, y, eps, reps=5) -> tuple[float, float, float]:
+    tr.residual(y, eps, jac=True)
+    fd_jacobian(tr, y, eps)
+    t = time.perf_counter()
+    for _ in range(reps):
+        _, J1 = tr.residual(y, eps, jac=True)
+    t_stm = (time.perf_counter() - t) / reps
+    t = time.perf_counter()
+    for _ in range(reps):
+        _, J2 = fd_jacobian(tr, y, eps)
+    t_fd = (time.perf_counter() - t) / reps
+    return t_stm, t_fd, float(np.max(np.abs(J1 - J2)) / np.max(np.abs(J1)))
+
+
+def stm_vs_fd() -> None:
+    pb = earth_mars()
+    tr = transcription(pb, "cartesian", "fuel")
+    y = np.array([1.13382126, 1.53088608, 0.00156797, 0.71235231, 1.84966948, -0.1383337, -0.58462885])
+    a, b, d = jacobian_cost(tr, y, 0.1)
+    print(f"Earth->Mars (cartesian, eps=0.1) Jacobian: STM {1e3 * a:.2f} ms, FD {1e3 * b:.2f} ms, "
+          f"STM/FD = {a / b:.2f}, max rel. difference {d:.1e}")
+    g = gto_geo(60.0)
+    r = solve_time(g, "mee")
+    tr = transcription(g.with_tof(None), "mee", "time")
+    a, b, d = jacobian_cost(tr, np.asarray(r.unknowns), 1.0)
+    print(f"GTO->GEO (mee, time) Jacobian: STM {1e3 * a:.2f} ms, FD {1e3 * b:.2f} ms, "
+          f"STM/FD = {a / b:.2f}, max rel. difference {d:.1e}")
+
+
+def ladder() -> None:
+    t = time.perf_counter()
+    r = solve_time(gto_geo(0.7), "mee", T_start=60.0)
+    print(f"GTO->GEO thrust ladder 60 N -> 0.7 N: success {r.success}, tf = {r.final_time_s / 3600:.5f} h "
+          f"(published 1214.59 h), {len(r.history)} steps, wall time {time.perf_counter() - t:.1f} s; "
+          f"{r.message}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--n", type=int, default=100)
+    ap.add_argument("--ladder", action="store_true")
+    a = ap.parse_args()
+    stm_vs_fd()
+    earth_mars_random(a.n)
+    if a.ladder:
+        ladder()
+
+
+if __name__ == "__main__":
+    main()

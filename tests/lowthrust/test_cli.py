@@ -1,0 +1,46 @@
+"""``lawden lowthrust solve`` on the example case files: JSON keys and values."""
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from lawden.cli import app
+from lawden.errors import CaseFileError
+from lawden.lowthrust.case import load_case
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "lowthrust"
+KEYS = {"success", "objective", "elements", "final_time_s", "final_mass_kg", "switches", "costate0",
+        "residual_norm", "history"}
+
+
+def test_earth_mars_fuel_json_and_plot(tmp_path):
+    out, png = tmp_path / "r.json", tmp_path / "r.png"
+    res = CliRunner().invoke(app, ["lowthrust", "solve", str(EXAMPLES / "earth_mars.toml"), "--json", str(out),
+                                   "--plot", str(png)])
+    assert res.exit_code == 0, res.output
+    d = json.loads(out.read_text())
+    assert KEYS <= set(d)
+    assert d["success"] and d["objective"] == "fuel" and d["elements"] == "cartesian"
+    assert abs(d["final_mass_kg"] - 603.935) < 0.05
+    assert len(d["switches"]) == 4 and len(d["costate0"]) == 7
+    assert png.stat().st_size > 10_000
+
+
+@pytest.mark.slow
+def test_gto_geo_time():
+    res = CliRunner().invoke(app, ["lowthrust", "solve", str(EXAMPLES / "gto_geo.toml")])
+    assert res.exit_code == 0, res.output
+    assert "14.80036" in res.output
+
+
+def test_case_errors_name_the_field(tmp_path):
+    bad = tmp_path / "bad.toml"
+    text = (EXAMPLES / "earth_mars.toml").read_text().replace("T_max_N = 0.5", "T_max_N = -0.5")
+    bad.write_text(text)
+    with pytest.raises(CaseFileError, match="spacecraft.T_max_N"):
+        load_case(bad)
+    bad.write_text(text.replace("T_max_N = -0.5", "T_max_n = 0.5"))
+    with pytest.raises(CaseFileError, match="T_max_n"):
+        load_case(bad)
