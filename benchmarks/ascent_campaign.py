@@ -254,7 +254,8 @@ def main(argv: list[str] | None = None) -> int:
     for r in dchecks:
         d = r["direct"]
         print(f"  direct check case {r['index']}: indirect {d['indirect_mass_kg']:.2f} kg, direct "
-              f"{d['direct_mass_kg']:.2f} kg (success {d['direct_success']}), difference {d['difference_kg']:+.3f} kg")
+              f"{d['direct_mass_kg']:.2f} kg (success {d['direct_success']}), difference {d['difference_kg']:+.3f} kg"
+              + (f" [{d['error'][:120]}]" if "error" in d else ""))
     n_fb = sum(1 for r in out["rows"] if r.get("route") == "final-coast prototype" and r["verified"])
     if n_fb:
         print(f"  of which solved by the final-coast prototype: {n_fb}")

@@ -42,7 +42,7 @@ def _row(label, wall, mass, dr, dv, nflows, extra=""):
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--quick", action="store_true", help="skip the throttle-mode solve (the slow one)")
+    ap.add_argument("--quick", action="store_true", help="skip the structure-free throttle-mode solves")
     args = ap.parse_args()
     solve = _indirect()
     for name, (problem, h_min, ref) in CASES.items():
@@ -61,7 +61,7 @@ def main() -> None:
                 t_ind, m_ind = wall, res.final_mass_kg
         runs = [("direct phases N=100", dict(n_intervals=100, structure=structure_from_limits(2))),
                 ("direct phases N=200", dict(n_intervals=200, structure=structure_from_limits(2)))]
-        if not args.quick and problem.name == "cerf2012-sso":
+        if not args.quick:
             runs.append(("direct throttle N=100 + refine", dict(n_intervals=100, refine=True)))
         for label, kw in runs:
             t0 = time.perf_counter()

@@ -34,7 +34,7 @@ def ascent_doc(n_thrust: int, n_isp: int) -> dict:
     """Cerf 2012 case 1 (Table 3) at a fixed final time of 4000 s, thrust x Isp around it."""
     return {
         "study": {"name": "bench-ascent", "application": "ascent", "sampling": "grid",
-                  "figures": ["final_mass_kg", "final_time_s", "continued"], "chain": 20},
+                  "figures": ["final_mass_kg", "final_time_s", "continued", "nfev"], "chain": 20},
         "runner": {"route": "impulsive"},
         "base": {"m0": 40_000.0, "ignition_altitude": 200e3, "ignition_speed": 5500.0,
                  "ignition_gamma": {"value": 2.0, "unit": "deg"}, "target_altitude": 800e3,
@@ -113,6 +113,15 @@ def main() -> None:
         dm = max((abs(a["final_mass_kg"] - b["final_mass_kg"]) for a, b in zip(cold.rows, warm.rows, strict=True)
                   if a["success"] and b["success"]), default=float("nan"))
         print(f"  max |final mass warm - cold| over cases solved both ways: {dm:.3e} kg")
+        cont = [r for r in warm.rows if r["continued"] == 1]
+        if cont:
+            t_cont = sum(r["wall_s"] for r in cont) / len(cont)
+            print(f"  per continued case: {1e3 * t_cont:.1f} ms ({per_case(cold) / t_cont:.2f}x cheaper than a cold "
+                  "solve; the warm figure above includes the cold start of every chain)")
+    if "nfev" in study.figures:
+        nf_c = sum(r["nfev"] for r in cold.rows) / len(cold.rows)
+        nf_w = sum(r["nfev"] for r in warm.rows) / len(warm.rows)
+        print(f"  shooting evaluations per case: cold {nf_c:.1f}, warm-started {nf_w:.1f}")
     if "iterations" in study.figures:
         it_c = sum(r["iterations"] for r in cold.rows)
         it_w = sum(r["iterations"] for r in warm.rows)

@@ -73,13 +73,36 @@ def test_sso_mesh_convergence(sso: DirectResult) -> None:
 
 def test_throttle_mode_finds_the_structure_without_assuming_it() -> None:
     p = UpperStageProblem.cerf2012_sso(final_time=SSO_TF)
-    res = solve_direct(p, n_intervals=80, min_altitude=100e3, refine=True, refine_intervals=100)
-    first = res.history[0]
-    assert first["stage"] == "throttle" and first["ipopt_status"] == "Solve_Succeeded"
-    assert first["structure"] == ["burn", "coast", "burn"]
-    assert abs(first["final_mass_kg"] - 21294.18) < 10.0  # switch resolved to one mesh interval only
+    plain = solve_direct(p, n_intervals=100, min_altitude=100e3)
+    assert plain.success and plain.mode == "throttle"
+    assert plain.structure == ("burn", "coast", "burn")
+    # a switch is smeared over one interval (linear throttle ramp): feasible, a few kg short
+    assert 21294.18 - 10.0 < plain.final_mass < 21294.18
+    assert plain.terminal_residual_r_m < 50.0 and plain.terminal_residual_v_mps < 0.05
+    res = solve_direct(p, n_intervals=100, min_altitude=100e3, refine=True)
+    assert res.history[0]["stage"] == "throttle"
     assert res.mode == "phases" and res.success
     assert res.final_mass == pytest.approx(21294.18, abs=0.5)
+
+
+def test_throttle_mode_on_geo_refines_to_table12_x1() -> None:
+    # the 13.6 s burn is 0.08 % of the flight: the throttle solve chatters on the final burn,
+    # the refined phases solve (short arcs pruned) recovers burn - coast - burn
+    p = UpperStageProblem.cerf2012_geo(final_time=GEO_TF)
+    res = solve_direct(p, n_intervals=100, refine=True)
+    assert res.success, res.message
+    assert res.history[0]["stage"] == "throttle"
+    assert [k for k, _ in _durations(res)] == ["burn", "coast", "burn"]
+    assert res.final_mass == pytest.approx(6454.06, abs=1.0)
+    for (_, d), ref in zip(_durations(res), (13.61, 17933.97, 173.61), strict=True):
+        assert d == pytest.approx(ref, abs=0.5)
+
+
+def test_thrust_needs_throttle_in_throttle_mode() -> None:
+    # thrust = T eta u: no thrust without mass flow, whatever the solver tolerances
+    p = UpperStageProblem.cerf2012_sso(final_time=SSO_TF)
+    res = solve_direct(p, n_intervals=60, min_altitude=100e3)
+    assert np.all(res.thrust_fraction <= res.throttle * (1 + 1e-6) + 1e-12)
 
 
 def test_geo_reproduces_table12_x1() -> None:

@@ -117,3 +117,18 @@ def test_table11_losses_from_the_direct_solution(column: str) -> None:
         assert b.gravity_loss_mps == pytest.approx(grav, abs=1.0)
         assert b.incidence_loss_mps == pytest.approx(inc, abs=1.0)
         assert abs(b.closure_mps) < 0.2  # quadrature of v' = -g sin(gamma) + T cos(i)/m
+
+
+def test_losses_of_direct_and_indirect_solutions_agree() -> None:
+    """Table 8 row 1 (no thesis losses printed): the two methods' losses agree to 0.2 m/s."""
+    solve_mod = pytest.importorskip("lawden.ascent.solve")
+    p = UpperStageProblem.cerf2012_sso(final_time=3183.2)
+    ind = solve_mod.solve(p)
+    if not ind.success or len(ind.losses) != 2:
+        pytest.fail(f"indirect solve gave no two-burn losses: {ind.message}")
+    d = solve_direct(p, n_intervals=200, structure=structure_from_limits(2), min_altitude=100e3)
+    burns = velocity_losses_of(d, p.vehicle.thrust, p.vehicle.v_e, p.mu)
+    for b, ref in zip(burns, ind.losses, strict=True):
+        assert b.impulse_mps == pytest.approx(ref["impulse_mps"], abs=0.2)
+        assert b.gravity_loss_mps == pytest.approx(ref["gravity_loss_mps"], abs=0.2)
+        assert b.incidence_loss_mps == pytest.approx(ref["incidence_loss_mps"], abs=0.2)

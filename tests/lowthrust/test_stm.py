@@ -42,10 +42,12 @@ CASES = [
     ("cartesian", "energy", False, 0.1),
     ("cartesian", "fuel", True, 0.0),
     ("cartesian", "time", False, 1.0),
-    pytest.param("mee", "energy", False, 0.1, marks=pytest.mark.slow),
     pytest.param("mee", "time", False, 1.0, marks=pytest.mark.slow),
-    pytest.param("equinoctial", "time", False, 1.0, marks=pytest.mark.slow),
-    pytest.param("keplerian", "time", False, 1.0, marks=pytest.mark.slow),
+    # heyoka compiles these variational systems slowly (minutes): long-run tier
+    pytest.param("mee", "energy", False, 0.1, marks=pytest.mark.reference),
+    pytest.param("mee", "fuel", True, 0.0, marks=pytest.mark.reference),
+    pytest.param("equinoctial", "time", False, 1.0, marks=pytest.mark.reference),
+    pytest.param("keplerian", "time", False, 1.0, marks=pytest.mark.reference),
 ]
 
 

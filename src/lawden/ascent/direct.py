@@ -11,11 +11,12 @@ ladder.
 Two transcriptions are offered:
 
 ``mode="throttle"`` (``structure=None``)
-    One phase on a uniform mesh of ``n_intervals`` intervals; the control is the
-    thrust vector as a fraction of T_max, ``(a_v, a_g)`` with the throttle ``eta``
-    in [0, 1] and the lossless convex bound ``a_v^2 + a_g^2 <= eta^2`` (tight at the
-    optimum).  No arc structure is assumed; burns and coasts are *detected* from
-    the throttle afterwards.
+    One phase of ``n_intervals`` intervals (nodes clustered at both ends by default);
+    the control is the throttle ``eta`` in [0, 1] and a direction ``u`` with
+    ``|u| <= 1`` (tight on burns), thrust ``T_max eta u``, piecewise linear (midpoint
+    control = mean of the nodes).  No arc structure is assumed; burns and coasts are
+    *detected* from the throttle afterwards, and ``refine=True`` re-solves in phases
+    mode with that structure (arcs shorter than 0.1 s pruned).
 ``mode="phases"`` (``structure=("coast", "burn", "coast", "burn")`` ...)
     One collocated phase per arc with its duration as an unknown (sum = t_f): full
     thrust on burns with the steering angle as control, no thrust on coasts.  The
@@ -53,9 +54,9 @@ log = logging.getLogger(__name__)
 THROTTLE_ON = 0.5
 #: Arcs of the phases mode shorter than this [s] are reported as absent (collapsed).
 ARC_MIN_DURATION = 1e-3
+#: After ``refine``, arcs shorter than this [s] are removed and the problem re-solved.
+ARC_PRUNE_S = 0.1
 
-_MU_STRATEGY = ["adaptive"]
-_LINEAR_CONTROL = [True]
 _IPOPT_SUCCESS = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
 _IPOPT_TO_STATUS = {
     "Solve_Succeeded": Status.CONVERGED,
@@ -287,13 +288,18 @@ def solve_direct(
         the short injection burns (typically at ignition and at injection) without
         assuming them; ``"uniform"``: equal intervals.
     structure : sequence of {"burn", "coast"}, optional
-        Impose this arc sequence (``mode="phases"``); None = throttle mode.
+        Impose this arc sequence (``mode="phases"``); None = throttle mode.  The
+        operational limits of the problem map to
+        ``structure_from_limits(limits.max_burns, limits.first_burn_at_ignition)``;
+        they are not applied implicitly.
     min_altitude : float, optional
         Path constraint h(t) >= min_altitude [m] at every node and midpoint; default
         ``problem.limits.min_altitude``.
     guess : DirectResult, optional
         Warm start (states and controls interpolated in time; its arcs seed the phase
-        durations when the structure matches).
+        durations when the structure matches).  Without it: the unpowered flight from
+        ignition blended linearly into the target when it stays above the ground, else
+        straight lines between the boundary states.
     refine : bool
         Throttle mode only: after the solve, re-solve in phases mode with the detected
         structure, warm-started from the first solution.  The first solve is recorded
@@ -335,6 +341,7 @@ def solve_direct(
                 max_iter,
                 print_level,
             )
+            res = _prune(problem, float(tf), res, refine_intervals or n_intervals, min_altitude, tol, max_iter, print_level)
             res.history = [_history_row(first, "throttle")] + res.history
             res.wall_time_s += first.wall_time_s
             res.nfev += first.nfev
@@ -374,6 +381,34 @@ def _solve_phases_remeshed(problem, tf, s, n_intervals, min_altitude, guess, tol
     res.njev += first.njev
     res.nflows += first.nflows
     return res
+
+
+def _prune(problem, tf, res: DirectResult, n_intervals, min_altitude, tol, max_iter, print_level) -> DirectResult:
+    """Re-solve without the arcs shorter than ARC_PRUNE_S left by a chattering throttle guess.
+
+    The pruned solution replaces the first one unless it loses more than 1 g of final mass.
+    """
+    if res.ipopt_status not in _IPOPT_SUCCESS:
+        return res
+    kept = _merge_arcs([a for a in res.arcs if a["end_s"] - a["start_s"] >= ARC_PRUNE_S])
+    s = tuple(a["kind"] for a in kept)
+    if s == tuple(a["kind"] for a in res.arcs) or "burn" not in s:
+        return res
+    if not isinstance(n_intervals, int | np.integer):
+        n_intervals = int(sum(n_intervals))
+    guess = DirectResult(t=res.t, r=res.r, phi=res.phi, v=res.v, gamma=res.gamma, m=res.m,
+                         thrust_angle=res.thrust_angle, throttle=res.throttle, arcs=kept)
+    pruned = _solve_phases_remeshed(problem, tf, s, n_intervals, min_altitude, guess, tol, max_iter, print_level)
+    if pruned.ipopt_status not in _IPOPT_SUCCESS or pruned.final_mass < res.final_mass - 1e-3:
+        res.history.append({"stage": "prune", "structure": list(s), "accepted": False,
+                            "final_mass_kg": pruned.final_mass, "ipopt_status": pruned.ipopt_status})
+        return res
+    pruned.history = res.history + pruned.history + [{"stage": "prune", "structure": list(s), "accepted": True}]
+    pruned.wall_time_s += res.wall_time_s
+    pruned.nfev += res.nfev
+    pruned.njev += res.njev
+    pruned.nflows += res.nflows
+    return pruned
 
 
 def _history_row(res: DirectResult, stage: str) -> dict[str, Any]:
@@ -477,7 +512,7 @@ def _ipopt(nlp: dict, tol: float, max_iter: int, print_level: int):
         "ipopt.constr_viol_tol": min(1e-10, tol),
         "ipopt.max_iter": max_iter,
         "ipopt.print_level": print_level,
-        "ipopt.mu_strategy": _MU_STRATEGY[0],
+        "ipopt.mu_strategy": "adaptive",
         "ipopt.sb": "yes",
         "print_time": False,
     }
@@ -507,16 +542,18 @@ def _solve_throttle(problem, tf, n_intervals, mesh, min_altitude, guess, tol, ma
 
     X = ca.MX.sym("X", 5, N + 1)
     Xc = ca.MX.sym("Xc", 5, N)
-    U = ca.MX.sym("U", 3, N + 1)  # a_v, a_g, eta
+    U = ca.MX.sym("U", 3, N + 1)  # u_v, u_g (direction, |u| <= 1), eta (throttle)
     Uc = ca.MX.sym("Uc", 3, N)
     fN = f.map(N + 1)
     fc = f.map(N)
-    F = fN(X, U[0, :], U[1, :], U[2, :])
-    Fc = fc(Xc, Uc[0, :], Uc[1, :], Uc[2, :])
+    # thrust = T eta u: at eta = 0 no thrust whatever u and the tolerances (a squared cone
+    # |a|^2 <= eta^2 would let IPOPT's 1e-10 violation buy |a| ~ 1e-5 T_max for free)
+    F = fN(X, U[2, :] * U[0, :], U[2, :] * U[1, :], U[2, :])
+    Fc = fc(Xc, Uc[2, :] * Uc[0, :], Uc[2, :] * Uc[1, :], Uc[2, :])
     d_mid, d_simp = _hs_defects(X, Xc, F, Fc, ca.repmat(h, 5, 1))
     x0, xf = _boundary(problem)
     UU = ca.horzcat(U, Uc)
-    cone = UU[0, :] ** 2 + UU[1, :] ** 2 - UU[2, :] ** 2  # <= 0: |a| <= eta
+    cone = UU[0, :] ** 2 + UU[1, :] ** 2 - 1.0  # <= 0: |u| <= 1 (tight on burns)
     g = ca.vertcat(
         ca.vec(d_mid),
         ca.vec(d_simp),
@@ -527,12 +564,12 @@ def _solve_throttle(problem, tf, n_intervals, mesh, min_altitude, guess, tol, ma
     n_eq = 10 * N + 5 + 3
     lbg = np.r_[np.zeros(n_eq), -np.inf * np.ones(2 * N + 1)]
     ubg = np.zeros(n_eq + 2 * N + 1)
-    if _LINEAR_CONTROL[0]:
-        # midpoint control = mean of the nodes: removes the node/midpoint odd-even freedom
-        # that lets a bang-bang throttle chatter and exploit the quadrature
-        g = ca.vertcat(g, ca.vec(Uc - 0.5 * (U[:, :-1] + U[:, 1:])))
-        lbg = np.r_[lbg, np.zeros(3 * N)]
-        ubg = np.r_[ubg, np.zeros(3 * N)]
+    # midpoint control = mean of the nodes (piecewise-linear control): removes the
+    # node/midpoint odd-even freedom that lets a bang-bang throttle chatter and exploit
+    # the quadrature (the re-propagation then misses the target by km)
+    g = ca.vertcat(g, ca.vec(Uc - 0.5 * (U[:, :-1] + U[:, 1:])))
+    lbg = np.r_[lbg, np.zeros(3 * N)]
+    ubg = np.r_[ubg, np.zeros(3 * N)]
     w = ca.vertcat(ca.vec(X), ca.vec(Xc), ca.vec(U), ca.vec(Uc))
     lbs, ubs = _bounds(problem, min_altitude)
     lbw = np.r_[np.tile(lbs, N + 1), np.tile(lbs, N), np.tile([-1.0, -1.0, 0.0], 2 * N + 1)]
@@ -551,8 +588,8 @@ def _solve_throttle(problem, tf, n_intervals, mesh, min_altitude, guess, tol, ma
     else:
         eta_n, eta_c = np.full(N + 1, 0.3), np.full(N, 0.3)
         ang_n, ang_c = np.zeros(N + 1), np.zeros(N)
-    Ug = np.vstack([eta_n * np.cos(ang_n), eta_n * np.sin(ang_n), eta_n])
-    Ucg = np.vstack([eta_c * np.cos(ang_c), eta_c * np.sin(ang_c), eta_c])
+    Ug = np.vstack([np.cos(ang_n), np.sin(ang_n), eta_n])
+    Ucg = np.vstack([np.cos(ang_c), np.sin(ang_c), eta_c])
     w0 = np.r_[Xg.ravel(order="F"), Xcg.ravel(order="F"), Ug.ravel(order="F"), Ucg.ravel(order="F")]
     w0 = np.clip(w0, lbw, ubw)
 
@@ -578,6 +615,8 @@ def _solve_throttle(problem, tf, n_intervals, mesh, min_altitude, guess, tol, ma
     t_s[0::2], t_s[1::2] = t_nodes, t_mid
     throttle = np.clip(us[2], 0.0, 1.0)
     ang = np.where(throttle > 1e-6, np.arctan2(us[1], us[0]), np.nan)
+    us = us.copy()
+    us[0], us[1] = throttle * us[0], throttle * us[1]  # thrust vector / T_max
     arcs = detect_arcs(t_s, throttle)
     thrust_fraction = np.hypot(us[0], us[1])
 
@@ -587,7 +626,8 @@ def _solve_throttle(problem, tf, n_intervals, mesh, min_altitude, guess, tol, ma
         s = (tn - t_nodes_n[k]) / h_vec[k]
         lag = np.array([2 * (s - 0.5) * (s - 1), -4 * s * (s - 1), 2 * s * (s - 0.5)])
         u = Us[:, k] * lag[0] + Ucs[:, k] * lag[1] + Us[:, k + 1] * lag[2]
-        return float(u[0]), float(u[1]), float(min(max(u[2], 0.0), 1.0))
+        e = float(min(max(u[2], 0.0), 1.0))
+        return e * float(u[0]), e * float(u[1]), e
 
     breaks = list(t_nodes_n)
     xe = _repropagate(x0, breaks, control, T_n, ve_n)

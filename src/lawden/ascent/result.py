@@ -47,7 +47,7 @@ class UpperStageResult(Result):
         H [kg/s] (= d m_f / d t_f; 0 at a free-final-time optimum).
     min_altitude_km, final_polar_angle_deg : float
     losses : list of dict
-        Velocity losses per burn (Table 11), empty if not computed.
+        Velocity losses per burn (Table 11); empty if not computed (``solve(..., diagnostics=False)``).
     continuations : list of str
         Continuations that ran ("thrust-level", "final-time", ...).
     verification : dict

@@ -1,4 +1,8 @@
-"""``lawden sweep STUDY.toml``: run a parameter study (process pool, or Dask on request)."""
+"""``lawden sweep STUDY.toml``: run a parameter study (process pool, or Dask on request).
+
+``lawden sweep CATALOG --table`` computes a catalog's transfer table instead (every ordered pair x
+start dates, :func:`lawden.study.transfer_table`) on the same executors.
+"""
 
 from __future__ import annotations
 
@@ -10,7 +14,8 @@ import typer
 
 
 def sweep(
-    study_file: Annotated[Path, typer.Argument(help="Study TOML file ([study], [base], [[parameter]]).")],
+    study_file: Annotated[Path, typer.Argument(help="Study TOML file ([study], [base], [[parameter]]); "
+                                                    "with --table: a GTOC9 debris catalog.")],
     workers: Annotated[int | None, typer.Option("--workers", "-w", min=1,
                                                 help="Local worker processes (default: CPU count).")] = None,
     scheduler: Annotated[str | None, typer.Option("--scheduler",
@@ -25,8 +30,17 @@ def sweep(
     figure: Annotated[str | None, typer.Option("--figure", help="Figure to plot (default: the study's first).")] = None,
     cold: Annotated[bool, typer.Option("--cold", help="No warm starts: solve every case from scratch.")] = False,
     retry_failed: Annotated[bool, typer.Option("--retry-failed", help="On resume, run failed cases again.")] = False,
+    table: Annotated[bool, typer.Option("--table", help="STUDY_FILE is a GTOC9 debris catalog: write its "
+                                                         "transfer table (all ordered pairs x --date).")] = False,
+    objects: Annotated[int | None, typer.Option("--objects", min=2,
+                                                help="--table: only the first N objects of the catalog.")] = None,
+    date: Annotated[list[float] | None, typer.Option("--date", help="--table: start date [days after the "
+                                                                     "catalog epoch], repeatable (default 0).")] = None,
 ) -> None:
-    """Run the cases of STUDY_FILE, one CSV row per case; an interrupted study resumes from its file."""
+    """Run the cases of STUDY_FILE, one CSV row per case; an interrupted study resumes from its file.
+
+    With --table, compute the transfer table of the catalog STUDY_FILE (resumable too).
+    """
     import concurrent.futures as cf
     import contextlib
     import logging
@@ -35,11 +49,14 @@ def sweep(
     from lawden.study import SerialExecutor, dask_executor, load_study, run_study
 
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
-    study = load_study(study_file)
     chosen = [n for n, v in (("--workers", workers), ("--scheduler", scheduler),
                              ("--local-cluster", local_cluster), ("--serial", serial or None)) if v is not None]
     if len(chosen) > 1:
         raise InvalidInputError(" / ".join(chosen), "both", "at most one of --workers, --scheduler, --local-cluster, --serial")
+    if table:
+        _table(study_file, out, objects, date, workers, scheduler, local_cluster, serial)
+        return
+    study = load_study(study_file)
     out = out or Path(f"{study.name}.csv")
     with contextlib.ExitStack() as stack:
         if scheduler is not None or local_cluster is not None:
@@ -85,6 +102,41 @@ def sweep(
         names = [p.name for p in study.parameters]
         plot_study(res.rows, figure or study.figures[0], names[0], names[1] if len(names) > 1 else None, path=plot)
         typer.echo(f"plot: {plot}")
+    if not res.success:
+        raise typer.Exit(1)
+
+
+def _table(catalog: Path, out: Path | None, objects: int | None, dates_days: list[float] | None,
+           workers: int | None, scheduler: str | None, local_cluster: int | None, serial: bool) -> None:
+    """``--table``: the transfer table of a GTOC9 catalog on the chosen executor."""
+    import concurrent.futures as cf
+    import contextlib
+
+    from lawden.constants import DAY
+    from lawden.debris.catalog import read_gtoc9
+    from lawden.study import SerialExecutor, dask_executor, transfer_table
+
+    objs = read_gtoc9(catalog)
+    if objects is not None:
+        objs = objs[:objects]
+    dates = [d * DAY for d in (dates_days or [0.0])]
+    out = out or catalog.with_name(catalog.stem + "-table.csv")
+    with contextlib.ExitStack() as stack:
+        if scheduler is not None or local_cluster is not None:
+            try:
+                executor = stack.enter_context(dask_executor(scheduler=scheduler, local_cluster=local_cluster))
+            except ImportError as exc:
+                typer.echo(f"error: {exc}", err=True)
+                raise typer.Exit(2) from None
+        elif serial:
+            executor = SerialExecutor()
+        else:
+            executor = stack.enter_context(cf.ProcessPoolExecutor(max_workers=workers))
+        res = transfer_table(objs, out, dates=dates, executor=executor)
+    typer.echo(res.summary())
+    typer.echo(f"{res.n_objects} objects, {res.n_dates} dates, {res.n_departures_run} departures computed, "
+               f"{res.n_departures_resumed} resumed, {res.wall_s:.2f} s; load it with "
+               "lawden.study.load_transfer_table")
     if not res.success:
         raise typer.Exit(1)
 

@@ -17,6 +17,89 @@ from lawden.debris.campaign import DebrisCampaign
 from lawden.debris.transfer import TWO_PI, drift_transfer_dv, sma_for_rate
 
 
+def _round_down_f32(x):
+    """float32 copy of ``x`` that is never above ``x`` (round towards -inf)."""
+    x = np.asarray(x, dtype=float)
+    y = x.astype(np.float32)
+    over = y.astype(float) > x
+    return np.where(over, np.nextafter(y, np.float32(-np.inf)), y).astype(np.float32)
+
+
+def hohmann_lower_bound(x_lo, x_hi, R, dinc, mu: float):
+    """Lower bound [m/s] of ``hohmann_combined_dv(x, R, .)`` over ``x in [x_lo, x_hi]`` (proof).
+
+    With ``r_lo = min(x, R)``, ``r_hi = max(x, R)``, ``u = r_hi / r_lo >= 1`` and
+    ``s = sqrt(2 / (1 + u))`` in ``(0, 1]`` the two burns of the transfer are (Cerf 2012 eq. 7):
+
+    - perigee, in plane: ``sqrt(mu / r_lo) (sqrt(2u / (1+u)) - 1)``: both factors are >= 0 and
+      decrease when ``r_lo`` grows (``u`` falls), the second grows with ``r_hi``; so its minimum
+      over a box of ``(r_lo, r_hi)`` is at ``(max r_lo, min r_hi)``;
+    - apogee, with the plane change ``dinc``: ``sqrt(mu / r_hi) g(s)``,
+      ``g(s) = sqrt((s - cos dinc)^2 + sin^2 dinc)``; a product of non-negative factors is >= the
+      product of their minima: ``sqrt(mu / max r_hi)`` and ``g(clip(cos dinc, s_min, s_max))``
+      (``s`` is monotone in ``u``, ``u`` in ``[min r_hi / max r_lo, max r_hi / min r_lo]``).
+
+    ``min`` and ``max`` are monotone, so ``r_lo in [min(x_lo, R), min(x_hi, R)]`` and
+    ``r_hi in [max(x_lo, R), max(x_hi, R)]``; the bound holds on the whole box of
+    ``(r_lo, r_hi)``, a superset of the curve ``x -> (r_lo, r_hi)``.  Broadcasts.
+    """
+    x_lo = np.asarray(x_lo, dtype=float)
+    x_hi = np.asarray(x_hi, dtype=float)
+    R = np.asarray(R, dtype=float)
+    lo_min, lo_max = np.minimum(x_lo, R), np.minimum(x_hi, R)
+    hi_min, hi_max = np.maximum(x_lo, R), np.maximum(x_hi, R)
+    u_min = hi_min / lo_max  # >= 1
+    u_max = hi_max / lo_min
+    dv_per = np.sqrt(mu / lo_max) * (np.sqrt(2.0 * u_min / (1.0 + u_min)) - 1.0)
+    s_lo = np.sqrt(2.0 / (1.0 + u_max))
+    s_hi = np.sqrt(2.0 / (1.0 + u_min))
+    c = np.cos(np.asarray(dinc, dtype=float))
+    s_star = np.clip(c, s_lo, s_hi)
+    g = np.sqrt(np.maximum((s_star - c) ** 2 + (1.0 - c) * (1.0 + c), 0.0))
+    dv_apo = np.sqrt(mu / hi_max) * g
+    return (np.maximum(dv_per, 0.0) + dv_apo)[()]
+
+
+def drift_cost_lower_bound(a_i, inc_i, a_j, inc_j, x_lo, x_hi, inc_d, mu: float):
+    """Lower bound [m/s] of :func:`~lawden.debris.transfer.drift_transfer_dv` over drift radii
+    ``a_d in [x_lo, x_hi]`` at the fixed drift inclination ``inc_d``: the sum of the bounds of
+    its two Hohmann transfers (:func:`hohmann_lower_bound`).  Broadcasts.
+    """
+    d1 = np.abs(np.asarray(inc_d, dtype=float) - inc_i)
+    d2 = np.abs(np.asarray(inc_j, dtype=float) - inc_d)
+    return (hohmann_lower_bound(x_lo, x_hi, a_i, d1, mu) + hohmann_lower_bound(x_lo, x_hi, a_j, d2, mu))[()]
+
+
+def sma_interval(r_lo, r_hi, inc, mu: float, r_eq: float, j2: float):
+    """Drift semi-major-axis interval ``[a_lo, a_hi]`` [m] of the circular orbits of inclination
+    ``inc`` whose J2 RAAN rate (eq. 5) lies in ``[r_lo, r_hi]`` [rad/s]; ``a_lo > a_hi`` if none.
+
+    ``rate = k a^(-7/2)`` with ``k = -3/2 J2 sqrt(mu) R^2 cos(inc)``: for ``k > 0`` (retrograde) the
+    rate is positive and decreasing in ``a``, for ``k < 0`` negative and increasing; a rate end
+    of the wrong sign maps to ``a = inf``.  Widened by 1e-9 relative for the double rounding.
+    """
+    r_lo = np.asarray(r_lo, dtype=float)
+    r_hi = np.asarray(r_hi, dtype=float)
+    k = -1.5 * j2 * np.sqrt(mu) * r_eq**2 * np.cos(np.asarray(inc, dtype=float))
+    kp = k > 0.0
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        # retrograde: a_lo from the largest rate, a_hi from the smallest (inf if <= 0)
+        ap_lo = np.where(r_hi > 0.0, (k / r_hi) ** (2.0 / 7.0), np.inf)
+        ap_hi = np.where(r_lo > 0.0, (k / r_lo) ** (2.0 / 7.0), np.inf)
+        # prograde: a_lo from the smallest (most negative) rate, a_hi from the largest
+        am_lo = np.where(r_lo < 0.0, (k / r_lo) ** (2.0 / 7.0), np.inf)
+        am_hi = np.where(r_hi < 0.0, (k / r_hi) ** (2.0 / 7.0), np.inf)
+    a_lo = np.where(kp, ap_lo, am_lo)
+    a_hi = np.where(kp, ap_hi, am_hi)
+    zero = k == 0.0  # polar: rate 0 at every a
+    a_lo = np.where(zero, np.where((r_lo <= 0.0) & (r_hi >= 0.0), 0.0, np.inf), a_lo)
+    a_hi = np.where(zero, np.inf, a_hi)
+    unknown = np.isnan(r_lo) | np.isnan(r_hi)  # conservative: any radius
+    a_lo = np.where(unknown | np.isnan(a_lo), 0.0, a_lo)
+    a_hi = np.where(unknown | np.isnan(a_hi), np.inf, a_hi)
+    return (a_lo * (1.0 - 1e-9))[()], (a_hi * (1.0 + 1e-9))[()]
+
+
 @dataclass
 class LegModel:
     """Node arrays of a campaign and the drift-rate <-> cost maps of its ordered pairs.
@@ -99,12 +182,16 @@ class LegModel:
     def _ensure_grid(self, i, j):
         """Build (lazily, per ordered pair) the drift-cost grid and its sparse table of minima.
 
-        Stored in float32, rounded down by 1e-3 m/s so that the stored values stay lower bounds.
+        Cell ``k`` stores a proven lower bound of the drift cost over ``[ag[k], ag[k+1]]``
+        (:func:`drift_cost_lower_bound`), minus 1e-3 m/s (more than the rounding error of the double evaluation of the
+        model, <= 2e-4 m/s where a burn vanishes and the law of cosines cancels),
+        converted to float32 rounding downwards.
         Returns the slot index array of the pairs ``(i, j)``.
         """
         n = self.n_nodes
         if self._grid is None:
-            ag = np.arange(self.a_min, self.a_max + 0.5 * self.a_step, self.a_step)
+            n_cell = int(np.ceil((self.a_max - self.a_min) / self.a_step - 1e-9))
+            ag = self.a_min + self.a_step * np.arange(n_cell + 1)  # ag[-1] >= a_max: cells cover the bounds
             self._grid = {"ag": ag, "slot": np.full((n, n), -1, dtype=np.int64), "tables": {+1: None, -1: None}}
         G = self._grid
         ag = G["ag"]
@@ -115,18 +202,11 @@ class LegModel:
             start = 0 if G["tables"][+1] is None else G["tables"][+1][0].shape[0]
             for s in (+1, -1):
                 inc_d = self.drift_inc(I, J, s)[:, None]
-                f = drift_transfer_dv(self.a[I][:, None], self.inc[I][:, None], self.a[J][:, None],
-                                      self.inc[J][:, None], ag[None, :], inc_d, self.mu)
-                # Cellwise lower values: on cell [a_k, a_k+1] the cost is >= min(f_k, f_k+1) - L_k h/2
-                # with L_k a local Lipschitz constant: 1.5 x the largest slope of the cell and its
-                # two neighbours (the cost is a sum of four smooth burns whose slopes vary by a few
-                # % over 3 grid steps; the kinks where a burn vanishes lie between cells of known
-                # slopes).
-                d = np.abs(np.diff(f, axis=-1)) / self.a_step
-                dpad = np.concatenate([d[:, :1], d, d[:, -1:]], axis=-1)
-                lk = 1.5 * np.maximum(np.maximum(dpad[:, :-2], dpad[:, 1:-1]), dpad[:, 2:])
-                f = np.minimum(f[:, :-1], f[:, 1:]) - 0.5 * lk * self.a_step
-                f = (f - 1e-3).astype(np.float32)
+                # Rigorous cellwise lower values (docs/design/debris-exact.md §1): interval bound
+                # of the four burns over each cell [a_k, a_k+1], from their monotonicity.
+                f = drift_cost_lower_bound(self.a[I][:, None], self.inc[I][:, None], self.a[J][:, None],
+                                           self.inc[J][:, None], ag[None, :-1], ag[None, 1:], inc_d, self.mu)
+                f = _round_down_f32(f - 1e-3 - 1e-9 * np.abs(f))  # margin: double rounding of the model
                 levels = [f]
                 k = 1
                 while (1 << k) <= f.shape[-1]:
@@ -160,20 +240,23 @@ class LegModel:
         in ``t`` on each branch of the modulo, so its range over the box is spanned by the corners
         (each branch ``m`` of ``G = D(t) - 2 pi m`` met in the box is treated separately, clipped to
         the sense's range).  The rate range maps monotonically to an ``a_d`` interval (eq. 5
-        inverted), where the cost is bounded below by the grid minimum minus ``L h / 2``
-        (local Lipschitz constant ``L``, grid step ``h``).  ``inf`` if no feasible drift exists.
+        inverted, :func:`sma_interval`), intersected with the altitude bounds and the side of the
+        target; there the cost is bounded below by the minimum of the proven cellwise bounds
+        (:func:`drift_cost_lower_bound`) of the cells that meet the interval.  ``inf`` if no
+        feasible drift exists.  No sampled slope or Lipschitz estimate is involved.
         """
         i, j, t_lo, t_hi, T_lo, T_hi = np.broadcast_arrays(
             np.asarray(i), np.asarray(j), np.asarray(t_lo, float), np.asarray(t_hi, float),
             np.asarray(T_lo, float), np.asarray(T_hi, float))
         slot = self._ensure_grid(i, j)
         ag = self._grid["ag"]
-        T_lo = np.maximum(T_lo, 1.0)
+        T_lo = np.maximum(T_lo, 1e-300)  # T -> 0: the rate end goes to +-inf (a -> 0), still covered
         dr = self.rate[j] - self.rate[i]
         d_lo = self.raan[j] - self.raan[i] + dr * t_lo
         d_hi = self.raan[j] - self.raan[i] + dr * t_hi
-        dmin = np.minimum(d_lo, d_hi)
-        dmax = np.maximum(d_lo, d_hi)
+        # widened by 1e-12 rad so that a gap at a multiple of 2 pi (up to rounding) meets both branches
+        dmin = np.minimum(d_lo, d_hi) - 1e-12
+        dmax = np.maximum(d_lo, d_hi) + 1e-12
         best = np.full(i.shape, np.inf)
         rj = self.rate[j]
         for s in (+1, -1):
@@ -187,18 +270,16 @@ class LegModel:
                 if s > 0:  # G in [0, 2 pi)
                     g_lo = np.clip(dmin - TWO_PI * m, 0.0, TWO_PI)
                     g_hi = np.clip(dmax - TWO_PI * m, 0.0, TWO_PI)
-                    r_lo = rj + g_lo / T_hi
-                    r_hi = rj + g_hi / T_lo
+                    with np.errstate(over="ignore"):
+                        r_lo = rj + g_lo / T_hi
+                        r_hi = rj + g_hi / T_lo
                 else:  # G in (-2 pi, 0]
                     g_lo = np.clip(dmin - TWO_PI * (m + 1), -TWO_PI, 0.0)
                     g_hi = np.clip(dmax - TWO_PI * (m + 1), -TWO_PI, 0.0)
-                    r_lo = rj + g_lo / T_lo
-                    r_hi = rj + g_hi / T_hi
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    a_from = sma_for_rate(r_hi, inc_d, self.mu, self.r_eq, self.j2)  # smaller a
-                    a_to = sma_for_rate(r_lo, inc_d, self.mu, self.r_eq, self.j2)
-                a_from = np.where(np.isnan(a_from), -np.inf if s > 0 else np.inf, a_from)
-                a_to = np.where(np.isnan(a_to), np.inf, a_to)  # rate -> 0+ : a -> inf
+                    with np.errstate(over="ignore"):
+                        r_lo = rj + g_lo / T_lo
+                        r_hi = rj + g_hi / T_hi
+                a_from, a_to = sma_interval(r_lo, r_hi, inc_d, self.mu, self.r_eq, self.j2)
                 if s > 0:
                     lo_a = np.maximum(a_from, self.a_min)
                     hi_a = np.minimum(np.minimum(a_to, self.a_max), self.a[j])
@@ -218,4 +299,4 @@ class LegModel:
         return np.maximum(best, 0.0)
 
 
-__all__ = ["LegModel"]
+__all__ = ["LegModel", "hohmann_lower_bound", "drift_cost_lower_bound", "sma_interval"]

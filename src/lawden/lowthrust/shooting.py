@@ -13,6 +13,7 @@ The Jacobian is exact: rows of the STM (with the engine's switching jumps) and d
 
 from __future__ import annotations
 
+import logging
 import math
 import time as _time
 
@@ -28,6 +29,8 @@ from lawden.lowthrust.problem import LowThrustProblem
 from lawden.lowthrust.system import CFunc, PMPSystem, engine_model
 
 __all__ = ["Transcription", "newton", "fd_jacobian"]
+
+log = logging.getLogger(__name__)
 
 
 def _wrap(x):
@@ -129,14 +132,18 @@ class Transcription:
             return (F, np.eye(F.size)) if jac else F
         pars = self.params(eps)
         fl = self.flow if jac else self.plain
-        res = fl(0.0, self.z0(p0), tf, pars)
         self.nflows += 1
         self.nfev += 1
-        zf = res.zf
+        try:
+            res = fl(0.0, self.z0(p0), tf, pars)
+        except (ValueError, RuntimeError, FloatingPointError) as exc:  # non-finite state, etc.
+            log.debug("flow failed: %s", exc)
+            res = None
         n = self.n
-        if not res.success or not np.all(np.isfinite(zf)):
+        if res is None or not res.success or not np.all(np.isfinite(res.zf)):
             F = np.full(self.n_unknowns, 1e3)
             return (F, np.eye(F.size)) if jac else F
+        zf = res.zf
         F = []
         for i in self.rows:
             d = zf[i] - self.s_target[i]

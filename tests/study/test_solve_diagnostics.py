@@ -1,0 +1,29 @@
+"""``solve(..., diagnostics=False)`` (what sweeps use) skips the losses only; the shared dense sample."""
+
+from __future__ import annotations
+
+import pytest
+
+from lawden.study.runners import ascent_solver_available
+
+pytestmark = pytest.mark.skipif(not ascent_solver_available(), reason="lawden.ascent.solve.solve does not exist")
+
+
+def test_sweep_solve_is_verified_and_equal_to_the_full_solve():
+    from lawden.ascent.problem import UpperStageProblem
+    from lawden.ascent.solve import solve
+    from lawden.ascent.verify import min_altitude, verify_solution
+
+    p = UpperStageProblem.cerf2012_sso(final_time=4000.0)  # the benchmark sweep's base case
+    full = solve(p, route="impulsive")
+    lean = solve(p, route="impulsive", diagnostics=False)
+    assert full.success and lean.success
+    assert lean.final_mass_kg == full.final_mass_kg and lean.min_altitude_km == full.min_altitude_km
+    assert lean.verification == full.verification and lean.verification["ok"]
+    assert lean.losses == [] and len(full.losses) == 2
+    # the burn losses close: impulse = dv of the burn (Cerf 2012 §6.3.3), within 0.05 m/s
+    assert all(abs(b["closure_mps"]) < 0.05 for b in full.losses)
+    # the one dense sample gives the minimum altitude of lawden.ascent.verify (row-wise SI sampling) [m]
+    assert full.min_altitude_km * 1e3 == pytest.approx(min_altitude(full.solution, p.r_earth), abs=1e-6)
+    # and the verification stands on its own: re-run on the returned solution
+    assert verify_solution(lean.solution, p).ok
