@@ -58,11 +58,42 @@ def impulsive_doc(n_thrust: int, n_isp: int) -> dict:
     }
 
 
+def _interleaved(study) -> tuple[float, float, float, float]:
+    """Mean wall and CPU time per case, cold and warm-started, measured chain by chain in turn.
+
+    The runner is called directly (as the workers do), each chain solved cold and then along its
+    warm-start chain right after, so that a change of the machine's load between the two peers is
+    seconds, not minutes.  Returns ``(wall cold, wall warm, CPU cold, CPU warm)`` [s per case].
+    """
+    from lawden.study import cases
+
+    run = study.runner()
+    by_chain: dict[int, list] = {}
+    for c in cases(study):
+        by_chain.setdefault(c.chain, []).append(c)
+    tot = [0.0, 0.0, 0.0, 0.0]
+    for chain in by_chain.values():
+        for warm_on in (False, True):
+            state = None
+            for c in chain:
+                t, cpu = time.perf_counter(), time.process_time()
+                figures, out = run(c.params, state if warm_on else None)
+                tot[warm_on] += time.perf_counter() - t
+                tot[2 + warm_on] += time.process_time() - cpu
+                if figures.get("success", True) and out is not None:
+                    state = out
+    n = study.n_cases
+    return tot[0] / n, tot[1] / n, tot[2] / n, tot[3] / n
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", type=int, default=200, help="sweep size (rounded to a 10 x n grid)")
     ap.add_argument("--thrust-levels", type=int, default=10)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--repeat", type=int, default=1, help="rounds of the serial cold / warm-started pair")
+    ap.add_argument("--no-interleave", dest="interleave", action="store_false",
+                    help="skip the chain-by-chain interleaved cold / warm-started timing")
     ap.add_argument("--objects", type=int, default=100)
     ap.add_argument("--no-table", action="store_true", help="skip the catalog transfer table")
     ap.add_argument("--impulsive", action="store_true", help="use the cheap runner even if the solver exists")
@@ -86,27 +117,43 @@ def main() -> None:
     study.runner()(cases(study)[0].params, None)
     print(f"  warm-up solve in this process (JIT compilations): {time.perf_counter() - t:.2f} s")
 
-    t = time.perf_counter()
-    cold = run_study(study, tmp / "cold.csv", SerialExecutor(), warm_start=False)
-    t_cold = time.perf_counter() - t
+    # the serial peers run back to back (cold, then warm-started; --repeat alternates them again) so
+    # that the load of the shared machine drifts as little as possible between them; CPU time of this
+    # process (time.process_time) is printed next to wall time: it is what the load does not inflate
+    rounds = []
+    for k in range(args.repeat):
+        t, c = time.perf_counter(), time.process_time()
+        cold = run_study(study, tmp / f"cold{k}.csv", SerialExecutor(), warm_start=False)
+        t_cold, c_cold = time.perf_counter() - t, time.process_time() - c
+        t, c = time.perf_counter(), time.process_time()
+        warm = run_study(study, tmp / f"warm{k}.csv", SerialExecutor(), warm_start=True)
+        t_warm, c_warm = time.perf_counter() - t, time.process_time() - c
+        rounds.append((cold, warm, t_cold, t_warm, c_cold, c_warm))
     t = time.perf_counter()
     with cf.ProcessPoolExecutor(max_workers=args.workers) as ex:
         pool = run_study(study, tmp / "pool.csv", ex, warm_start=False)
     t_pool = time.perf_counter() - t
-    t = time.perf_counter()
-    warm = run_study(study, tmp / "warm.csv", SerialExecutor(), warm_start=True)
-    t_warm = time.perf_counter() - t
 
     def per_case(res):
         return sum(r["wall_s"] for r in res.rows) / len(res.rows)
 
-    print(f"  {'mode':<28}{'wall [s]':>10}{'solved':>8}{'per case [ms]':>15}")
-    for name, res, wall in (("serial, cold", cold, t_cold), (f"{args.workers} workers, cold", pool, t_pool),
-                            ("serial, warm-started", warm, t_warm)):
-        ok = sum(r["success"] for r in res.rows)
-        print(f"  {name:<28}{wall:>10.3f}{ok:>8}{1e3 * per_case(res):>15.3f}")
-    print(f"  speed-up of {args.workers} workers over serial (wall): {t_cold / t_pool:.2f}x")
-    print(f"  warm-started vs cold, per case solve time:      {per_case(cold) / per_case(warm):.2f}x")
+    n = study.n_cases
+    print(f"  {'mode':<28}{'wall [s]':>10}{'solved':>8}{'per case [ms]':>15}{'CPU/case [ms]':>15}")
+    for k, (cold, warm, t_cold, t_warm, c_cold, c_warm) in enumerate(rounds):
+        for name, res, wall, cpu in (("serial, cold", cold, t_cold, c_cold),
+                                     ("serial, warm-started", warm, t_warm, c_warm)):
+            ok = sum(r["success"] for r in res.rows)
+            print(f"  {name:<28}{wall:>10.3f}{ok:>8}{1e3 * per_case(res):>15.3f}{1e3 * cpu / n:>15.3f}")
+        print(f"  warm-started vs cold, per case (round {k + 1}): wall {per_case(cold) / per_case(warm):.2f}x, "
+              f"CPU {c_cold / c_warm:.2f}x")
+    if args.interleave:
+        w_c, w_w, c_c, c_w = _interleaved(study)
+        print("  interleaved chain by chain (each chain cold, then warm-started, so that both see the same load):")
+        print(f"    cold {1e3 * w_c:.3f} ms wall / {1e3 * c_c:.3f} ms CPU per case, warm-started {1e3 * w_w:.3f} ms "
+              f"wall / {1e3 * c_w:.3f} ms CPU per case: wall {w_c / w_w:.2f}x, CPU {c_c / c_w:.2f}x")
+    ok = sum(r["success"] for r in pool.rows)
+    print(f"  {f'{args.workers} workers, cold':<28}{t_pool:>10.3f}{ok:>8}{1e3 * per_case(pool):>15.3f}")
+    print(f"  speed-up of {args.workers} workers over serial cold (wall): {rounds[0][2] / t_pool:.2f}x")
     if "continued" in study.figures:
         n = sum(1 for r in warm.rows if r["continued"] == 1)
         print(f"  cases solved by the warm resolve: {n} of {len(warm.rows)}")

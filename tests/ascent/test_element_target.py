@@ -34,11 +34,11 @@ def circular(sso):
     return solve_element_target(sso, OrbitElementsTarget.circular(800e3))
 
 
-def _sweep_peak(problem, target, sol, nu0, d_deg=0.5):
+def _sweep_peak(problem, target, sol, nu0, d_deg=0.5, tf=TF):
     """Fixed-injection masses at nu0 - d, nu0, nu0 + d and the vertex of the parabola."""
     ms = []
     for k in (-1, 0, 1):
-        s = solve_injection(problem, target, nu0 + k * math.radians(d_deg), sol, final_time=TF)
+        s = solve_injection(problem, target, nu0 + k * math.radians(d_deg), sol, final_time=tf)
         assert s.success
         ms.append(float(s.zf[4] * s.scaled.M))
     a, b, c = np.polyfit([-d_deg, 0.0, d_deg], ms, 2)
@@ -80,6 +80,25 @@ def test_elliptic_target_fixed_perigee_argument(sso):
     assert peak == pytest.approx(r.final_mass_kg, abs=0.1)
     assert abs(nu_peak) < 0.05  # deg
     assert r.final_mass_kg > max(ms[0], ms[2])
+
+
+@pytest.mark.slow
+def test_gto_target_with_fixed_perigee_argument():
+    """GTO 250 x 35786 km, perigee argument 40 deg from the ignition direction, from the SSO
+    ignition state at t_f = 2525.7 s (the final time lawden's "optimal" solve finds to the 250 km
+    circular orbit), by eccentricity continuation 0 -> 0.728 at fixed perigee radius."""
+    tf = 2525.7
+    p = UpperStageProblem.cerf2012_sso(final_time=tf)
+    tg = OrbitElementsTarget.perigee_apogee(250e3, 35786e3, argp_deg=40.0)
+    r = solve_element_target(p, tg, step=0.05)
+    assert r.success, r.message
+    assert all(v[2] for v in r.verification.values())
+    assert r.injection["ecc"] == pytest.approx(tg.ecc, abs=1e-9)
+    assert r.injection["argp_deg"] == pytest.approx(40.0, abs=1e-6)
+    ms, peak, nu_peak = _sweep_peak(p, tg, r.solution, math.radians(r.injection["nu_deg"]), d_deg=0.1, tf=tf)
+    assert peak == pytest.approx(r.final_mass_kg, abs=0.1)
+    assert abs(nu_peak) < 0.01  # deg
+    assert r.final_mass_kg > max(ms[0], ms[2]) + 1.0
 
 
 def test_verifier_rejects_a_fixed_injection_solution(sso, circular):

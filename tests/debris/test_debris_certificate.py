@@ -97,9 +97,12 @@ def test_gap_that_does_not_close_is_not_certified(cerf_campaign):
     assert not raw["certified"]
     r = plan(cerf_campaign, method="exact", tol=0.1)
     assert r.success and not r.certified_optimal and r.message == "best plan found, not certified"
-    # coarse duration cells (ratio 1.3) still give a valid bound, and a time limit of zero never certifies
-    coarse = solve_exact(cerf_campaign, ratio=1.3, time_limit=0.0)
-    assert not coarse["certified"]
+    # coarse duration cells (ratio 1.3) give a weaker but still valid bound; the flag follows the gap
+    coarse = solve_exact(cerf_campaign, ratio=1.3)
+    assert coarse["lower_bound"] <= raw["total"] + 1e-6
+    assert coarse["certified"] == (coarse["gap"] <= coarse["tol"] * (1 + 1e-9) + 1e-9)
+    # a search stopped by its time limit is never certified
+    assert not solve_exact(cerf_campaign, time_limit=0.0)["certified"]
 
 
 def _enumerate_two_legs(c, n_grid=240):
@@ -134,7 +137,7 @@ def test_certified_optimum_against_brute_force(case, table4):
     certificate's gap, and the proven lower bound is below the enumerated best."""
     if case == "table4":
         c = campaign([table4[k] for k in (0, 2, 4, 6, 8, 10)], n_select=3, duration_days=150.0)
-    else:  # spread RAAN rates: the date-aware bounds and the spatial branch and bound are used
+    else:  # spread RAAN rates (0.1 deg/day): the date-aware bounds are switched on
         rng = np.random.default_rng(5)
         deb = [Debris(id=f"s{k}", a=float(a), ecc=0.0, inc=float(np.radians(i)), raan=float(np.radians(o)))
                for k, (a, i, o) in enumerate(zip(rng.uniform(6.9e6, 7.3e6, 6), rng.uniform(97.0, 99.5, 6),

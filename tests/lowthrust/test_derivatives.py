@@ -24,7 +24,7 @@ CASES = [
     ("mee", "time", 1.0, 0.1, False),
     ("mee", "energy", 1.0, 0.1, False),
     ("keplerian", "energy", 1.0, 0.1, False),
-    ("equinoctial", "energy", 1.0, 0.1, False),
+    pytest.param("equinoctial", "energy", 1.0, 0.1, False, marks=pytest.mark.slow),
 ]
 
 
@@ -42,13 +42,17 @@ def test_paper_rhs_and_jacobian_equal_symbolic(name, objective, eps, lam_m, j2):
     ref = SymbolicReference(system)
     y = _point(name, lam_m)
     pars = [1.0, T, C, eps, 0.0]
+    if objective == "energy":
+        # put S = -0.3 eps (interior regime of f*, where the f* derivatives matter)
+        psi = paper_terms(ker, y, T, C, eps, objective, pars).psi
+        y[-1] = 1.0 - C / y[6] * psi + 0.3 * eps
     pt = paper_terms(ker, y, T, C, eps, objective, pars)
     R_sym, J_sym, H_sym = ref(y, pars)
     assert np.max(np.abs(pt.rhs - R_sym)) <= 1e-12 * np.max(np.abs(R_sym))
     assert np.max(np.abs(pt.jac - J_sym)) <= 1e-12 * np.max(np.abs(J_sym))
     assert abs(pt.H - H_sym) <= 1e-12 * max(1.0, abs(H_sym))
     if objective == "energy":
-        assert 0.0 < pt.f < 1.0  # the interior regime, where the f* derivatives matter
+        assert abs(pt.f - 0.65) < 1e-9  # interior: f = (eps - S) / (2 eps) = 0.65
 
 
 @pytest.mark.parametrize("name", ["cartesian", "mee"])

@@ -150,3 +150,32 @@ def test_secant_predictor_and_structure_column_from_shooting_function(flow):
     tau1 = (-b + math.sqrt(b * b - 4 * a * c)) / (2 * a)
     r = flow(0.0, [0, 0, 0, res.x[0], res.x[1], -1.0], T, [1.0])
     assert np.allclose(r.switch_times, [tau1, T - (tau1 - V)], rtol=0, atol=1e-9)
+
+
+def test_failed_step_clipped_at_p1_halves_the_attempted_step():
+    """After a failure at a step clipped to p1, the next attempt halves |p_next - p| (it used to
+    halve the unclipped step and re-attempt p1 itself, each failed attempt showing twice).
+
+    The toy ``solve`` converges (y = p, exactly) for p <= 0.9 and beyond only for steps <= 0.06
+    from the last good value, so the sequence of attempts is known in closed form: 0.3, 0.9 accepted, 1.0 (step
+    0.1) fails, 0.95 (0.05) accepted, then 1.0 (0.05) accepted.
+    """
+    from types import SimpleNamespace
+
+    state = {"last": 0.0}
+
+    def solve(p, y):
+        ok = abs(p - state["last"]) <= 0.06 + 1e-12 or p <= 0.9 + 1e-12
+        if ok:
+            state["last"] = p
+        return SimpleNamespace(success=ok, x=np.array([p]), residual_norm=0.0 if ok else 1.0, nfev=1,
+                               message="ok" if ok else "too far")
+
+    res = continuation(solve, [0.0], 0.0, 1.0, step=0.3, step_min=1e-3)
+    assert res.success and res.param == 1.0
+    params = [row["param"] for row in res.history]
+    steps = [row["step"] for row in res.history]
+    assert params == pytest.approx([0.0, 0.3, 0.9, 1.0, 0.95, 1.0], abs=1e-15)
+    assert steps[3:5] == pytest.approx([0.1, 0.05], abs=1e-15)
+    failed = [row["param"] for row in res.history if not row["success"]]
+    assert len(failed) == len(set(failed)) == 1

@@ -453,7 +453,8 @@ def _ballistic_guess(problem: UpperStageProblem, tf: float, t: np.ndarray) -> np
         return y[0] - r_min
 
     hit.terminal = True
-    tn = np.asarray(t, dtype=float) / sc.time
+    # clip: mesh times computed in SI may exceed tf / sc.time by one ulp after scaling
+    tn = np.clip(np.asarray(t, dtype=float) / sc.time, 0.0, tf / sc.time)
     sol = solve_ivp(lambda _t, y: _dynamics_numpy(y, 0.0, 0.0, 0.0, 1.0, 1.0), (0.0, tf / sc.time), x0,
                     t_eval=np.unique(np.r_[tn, tf / sc.time]), events=hit, rtol=1e-9, atol=1e-10)
     if sol.status != 0:

@@ -156,7 +156,7 @@ def elements_of_state(x4: np.ndarray, mu: float) -> dict[str, float]:
     e = ((v**2 - mu / r) * rvec - (rvec @ vvec) * vvec) / mu
     ecc = float(np.hypot(*e))
     a = 1.0 / (2.0 / r - v**2 / mu)
-    argp = math.atan2(e[1], e[0]) if ecc > 0 else 0.0
+    argp = math.atan2(e[1], e[0]) if ecc > 1e-10 else 0.0  # circular: nu measured from the reference
     return {"a": a, "ecc": ecc, "argp": argp, "nu": (phi - argp + math.pi) % (2 * math.pi) - math.pi}
 
 

@@ -105,9 +105,16 @@ def _losses(sol, dense=None, n: int = N_BURN) -> list[dict[str, Any]]:
     for a, b, u in st.arcs:
         if u < 0.5 or b <= a:
             continue
-        # the arc's first row of the dense sample (each arc starts with its own t_start)
-        k = int(np.flatnonzero(td >= a)[0]) if a > 0.0 else 0
-        z_a = sol.z0 if a == 0.0 else zd[k]
+        # the state at the burn's start: the dense sample's row at that switching time (every arc's
+        # ends are rows); re-integrated from t0 only if the sample does not hold it
+        k = int(np.argmin(np.abs(td - a)))
+        if a == 0.0:
+            z_a = sol.z0
+        elif abs(td[k] - a) <= 1e-12 * max(1.0, st.tf):
+            z_a = zd[k]
+        else:
+            i = next(j for j, arc in enumerate(st.arcs) if arc[0] == a)
+            z_a = fl.with_structure(0.0, sol.z0, st.ts[:i - 1] if i > 1 else [], a, s.params, st.u0).zf
         t, z, uu = fl.sample_structure(a, z_a, [], b, s.params, 1.0, n=n)
         xsi = ps.state_to_si(z[:, :5]).T  # (5, n): r, phi, v, gamma, m in SI (broadcast over rows)
         ang = thrust_direction_polar(np.ascontiguousarray(z.T))

@@ -42,6 +42,7 @@ import heyoka as hy
 import numpy as np
 from scipy import optimize
 
+from lawden.constants import MU_EARTH_CERF
 from lawden.errors import InvalidInputError, check_finite, check_positive
 from lawden.results import Result, Status
 from lawden.scaling import Scaling
@@ -140,7 +141,7 @@ class Problem3D:
     thrust: float
     v_e: float
     target: Target3D
-    mu: float = 3.986e14
+    mu: float = MU_EARTH_CERF
     name: str = "upper-stage-3d"
 
     def __post_init__(self) -> None:

@@ -329,10 +329,13 @@ def solve_exact(campaign, *, tol: float | None = None, incumbent=None, time_limi
             tot = prefix_phi + nxt + rest
         return float(np.max(tot - lamB)) + ops_first
 
-    def dfs(path, prefix_phi, visited_mask, F=None):
+    def dfs(path, prefix_phi, visited_mask, F=None, b_node=-np.inf):
         stats["nodes"] += 1
         if time.perf_counter() - t_start > time_limit:
+            # not explored: its subtree keeps the bound computed by its parent, so that the
+            # returned lower bound stays proven (the run is then not certified)
             timed_out[0] = True
+            pruned_lb[0] = min(pruned_lb[0], b_node)
             return
         legs_left = L - (len(path) - 1)
         if legs_left == 0:
@@ -359,7 +362,7 @@ def solve_exact(campaign, *, tol: float | None = None, incumbent=None, time_limi
             if b >= best["total"]:
                 pruned_lb[0] = min(pruned_lb[0], b)
                 continue
-            dfs(path + [k], ph, vm, Fk)
+            dfs(path + [k], ph, vm, Fk, b)
 
     # root ordering by bound
     root = []
@@ -372,7 +375,7 @@ def solve_exact(campaign, *, tol: float | None = None, incumbent=None, time_limi
         if b >= best["total"]:
             pruned_lb[0] = min(pruned_lb[0], b)
             continue
-        dfs([s0], np.zeros(len(lam)), vm, None if Phi is None else F0)
+        dfs([s0], np.zeros(len(lam)), vm, None if Phi is None else F0, b)
 
     # leaves that could not be discarded by the coarse bound: refine their bounds
     others = pruned_lb[0]

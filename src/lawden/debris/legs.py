@@ -183,9 +183,9 @@ class LegModel:
         """Build (lazily, per ordered pair) the drift-cost grid and its sparse table of minima.
 
         Cell ``k`` stores a proven lower bound of the drift cost over ``[ag[k], ag[k+1]]``
-        (:func:`drift_cost_lower_bound`), minus 1e-3 m/s (more than the rounding error of the double evaluation of the
-        model, <= 2e-4 m/s where a burn vanishes and the law of cosines cancels),
-        converted to float32 rounding downwards.
+        (:func:`drift_cost_lower_bound`), minus 1e-3 m/s (more than the rounding error of the
+        double evaluation of the model, <= 2e-4 m/s where a burn vanishes and the law of cosines
+        cancels), converted to float32 rounding downwards.
         Returns the slot index array of the pairs ``(i, j)``.
         """
         n = self.n_nodes

@@ -163,7 +163,8 @@ def continuation(
             n_ok += 1
             h = min(h * grow, step_max)
         else:
-            h *= 0.5
+            # halve the step actually attempted (it may have been clipped at p1)
+            h = 0.5 * abs(pn - p)
             if h < step_min:
                 return finish(False, Status.CONTINUATION_STOPPED,
                               f"step below step_min = {step_min} at p = {p} (last failure: {r.message})",

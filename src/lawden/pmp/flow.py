@@ -28,6 +28,7 @@ from __future__ import annotations
 import logging
 import time as _time
 import weakref
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -118,8 +119,17 @@ class Flow:
     model : Model
     tol : float
         Taylor integrator tolerance (absolute and relative), e.g. 1e-12.
-    stm : bool
+    stm : bool, str or sequence of str
         Integrate the variational equations too (``res.stm``, ``res.dzf_dp``).
+        ``True`` (or ``"full"``): w.r.t. all of ``z0`` and all the runtime
+        parameters.  A selection integrates only the columns a shooting needs,
+        which is cheaper (docs/design/engine.md): ``"costate"`` (the ``n``
+        costate columns), ``"state"``, ``"params"``, or a sequence of names
+        among ``state_names``, ``costate_names``, ``param_names`` and those
+        three keywords, e.g. ``("costate", "T")``.  The columns not selected
+        are ``nan`` in ``res.stm`` / ``res.dzf_dp`` (shapes unchanged);
+        ``res.dzf_dt0`` needs every ``z`` column and ``res.dzf_dts`` the full
+        STM (None otherwise).
     compact_mode : bool or None
         heyoka compact mode; ``None`` picks it per integrator (off for the plain
         flow, on for the variational one, see docs/design/engine.md).
@@ -131,7 +141,7 @@ class Flow:
         self,
         model: Model,
         tol: float = 1e-12,
-        stm: bool = False,
+        stm: bool | str | Sequence[str] = False,
         compact_mode: bool | None = None,
         max_switches: int = 100,
     ) -> None:
@@ -141,21 +151,27 @@ class Flow:
             raise InvalidInputError("tol", tol, "a tolerance in (0, 1)")
         self.model = model
         self.tol = float(tol)
-        self.stm = bool(stm)
         self.compact_mode = compact_mode
         self.max_switches = int(max_switches)
         self._n2 = 2 * model.n
         self._np = model.n_params
-        self._nargs = self._n2 + self._np
+        zc, pc = _stm_selection(model, stm)
+        self.stm = zc is not None
+        self.stm_columns: tuple[int, ...] = zc or ()
+        self.stm_params: tuple[int, ...] = pc or ()
+        self.stm_full = self.stm and len(self.stm_columns) == self._n2 and len(self.stm_params) == self._np
+        self._kz = len(self.stm_columns)
+        self._nargs = self._kz + len(self.stm_params)
         init = np.zeros((self._n2, self._nargs))
-        init[:, : self._n2] = np.eye(self._n2)
+        init[list(self.stm_columns), np.arange(self._kz)] = 1.0
         self._var_init = init.reshape(-1)
         self.compile_time = 0.0
 
     # -- integrators -----------------------------------------------------
     def _integrator(self, var: bool) -> Any:
         cm = self.compact_mode if self.compact_mode is not None else var
-        key = (self.tol, var, cm)
+        sel = (self.stm_columns, self.stm_params) if var else None
+        key = (self.tol, sel, cm)
         cache = _CACHE.setdefault(self.model, {})
         ta = cache.get(key)
         if ta is not None:
@@ -182,7 +198,7 @@ class Flow:
         if events:
             kw["t_events"] = events
         if var:
-            vargs = list(m.variables) + [hy.par[i] for i in range(m.n_params)]
+            vargs = [m.variables[i] for i in self.stm_columns] + [hy.par[i] for i in self.stm_params]
             vsys = hy.var_ode_sys(sys, vargs, order=1)
             ta = hy.taylor_adaptive(vsys, z0, **kw)
         else:
@@ -351,18 +367,34 @@ class Flow:
 
     def _run(self, t0: float, z0: np.ndarray, tf: float, p: np.ndarray, u: float, imposed: np.ndarray | None) -> FlowResult:
         var = self.stm
-        ta = self._integrator(var)
         m = self.model
+        n2 = self._n2
+        f0 = self._f(z0, p, u if (m.bang_bang or m.clamped) else None)
+        if not np.all(np.isfinite(f0)):
+            # e.g. m = 0 or r = 0: heyoka would compute a nan timestep and only warn on stderr.
+            bad = [(m.state_names + m.costate_names)[i] for i in np.flatnonzero(~np.isfinite(f0))]
+            return FlowResult(zf=np.full(n2, _NAN), arcs=[], switch_times=np.zeros(0), t0=t0, tf=tf, u0=u,
+                              success=False, structure_imposed=imposed is not None,
+                              message=f"dynamics not finite at the initial state (d/dt of {', '.join(bad)} = "
+                                      "nan or inf): invalid z0 or params for this model")
+        ta = self._integrator(var)
         events = (m.bang_bang or m.clamped) and imposed is None
         self._reset(ta, var, t0, z0, p, u, events)
-        n2 = self._n2
+        k_var = self._nargs
+        kz = self._kz
+        pcols = list(self.stm_params)
+        # With imposed switching times and the full STM, the variational part restarts at
+        # identity on every arc and the arc STMs are kept (for dzf/dts).  Otherwise it runs
+        # through: at an event-located switch the saltation jump is applied in place to the
+        # selected columns (Phi+ = J Phi-, D+ = J D- + Jp), so a reduced selection is exact too.
+        compose = var and imposed is not None and self.stm_full
         u_first = u
         arcs: list[Arc] = []
         switches: list[float] = []
         nsteps = 0
         success, message = True, "reached tf"
-        Phi = np.eye(n2) if var else None
-        D = np.zeros((n2, self._np)) if var else None
+        Phi = np.eye(n2) if compose else None
+        D = np.zeros((n2, self._np)) if compose else None
         arc_psi: list[np.ndarray] = []  # per-arc STMs (imposed structure)
         dts_cols: list[np.ndarray] = []
         t = t0
@@ -375,13 +407,12 @@ class Flow:
                 nsteps += res[3]
             else:
                 oc = _TIME_LIMIT
-            if var:
-                M = ta.state[n2:].reshape(n2, self._nargs)
+            if compose:
+                M = ta.state[n2:].reshape(n2, k_var)
                 Psi = M[:, :n2]
                 Phi = Psi @ Phi
                 D = Psi @ D + M[:, n2:]
-                if imposed is not None:
-                    arc_psi.append(Psi.copy())
+                arc_psi.append(Psi.copy())
             t_now = ta.time
             code = int(oc)
             if oc == _TIME_LIMIT:
@@ -390,11 +421,9 @@ class Flow:
                     break
                 # imposed switch k
                 u_new = 1.0 - u
-                z = ta.state[:n2].copy()
-                if var:
-                    fm = self._f(z, p, u)
-                    fp = self._f(z, p, u_new)
-                    dts_cols.append(fm - fp)
+                if compose:
+                    z = ta.state[:n2].copy()
+                    dts_cols.append(self._f(z, p, u) - self._f(z, p, u_new))
                 switches.append(t_now)
                 k += 1
             elif code < 0:  # terminal event -1 - code: S = 0 (bang-bang), law = 0 or 1 (clamped)
@@ -411,13 +440,16 @@ class Flow:
                     except _TangentialSwitch as e:
                         success, message = False, f"tangential switch at t = {t_now} (dS.f = {e.args[0]})"
                         break
-                    Phi = J @ Phi
-                    D = J @ D + Jp
+                    M = ta.state[n2:].reshape(n2, k_var)
+                    Mn = J @ M
+                    if pcols:
+                        Mn[:, kz:] += Jp[:, pcols]
+                    ta.state[n2:] = Mn.reshape(-1)
             else:
-                success, message = False, f"integration stopped at t = {t_now}: {oc}"
+                success, message = False, _stop_message(oc, t_now, ta.state[:n2])
                 arcs.append(Arc(t, t_now, u))
                 break
-            if var:
+            if compose:
                 ta.state[n2:] = self._var_init
             u = u_new
             self._set_mode(ta, u)
@@ -437,6 +469,9 @@ class Flow:
                 success = False
                 message = (f"S(tf) = {S_f:.3e} disagrees with the last arc (u = {u_last}): a switch was "
                            "missed (non-analytic switching function? see ModelBuilder.build(switching=))")
+        finite = bool(np.all(np.isfinite(zf)))
+        if success and not finite:
+            success, message = False, f"non-finite state at tf = {tf}"
         res = FlowResult(
             zf=zf,
             arcs=arcs,
@@ -445,16 +480,28 @@ class Flow:
             tf=tf,
             u0=u_first,
             nsteps=int(nsteps),
-            success=success and bool(np.all(np.isfinite(zf))),
+            success=success,
             message=message,
             structure_imposed=imposed is not None,
         )
         res.dzf_dtf = self._f(zf, p, u_last)
         if var:
-            res.stm = Phi
-            res.dzf_dp = D
-            res.dzf_dt0 = -Phi @ self._f(z0, p, u_first if m.bang_bang else None)
-            if imposed is not None:
+            if compose:
+                res.stm = Phi
+                res.dzf_dp = D
+            else:
+                M = ta.state[n2:].reshape(n2, k_var)
+                if self.stm_full:
+                    res.stm = M[:, :n2].copy()
+                    res.dzf_dp = M[:, n2:].copy()
+                else:
+                    res.stm = np.full((n2, n2), _NAN)
+                    res.stm[:, list(self.stm_columns)] = M[:, :kz]
+                    res.dzf_dp = np.full((n2, self._np), _NAN)
+                    res.dzf_dp[:, pcols] = M[:, kz:]
+            if kz == n2:
+                res.dzf_dt0 = -res.stm @ self._f(z0, p, u_first if m.bang_bang else None)
+            if compose:
                 # dzf/dts_k = Phi(tf, ts_k) (f- - f+): suffix products of the arc STMs.
                 cols = np.zeros((n2, len(dts_cols)))
                 suffix = np.eye(n2)
@@ -500,6 +547,47 @@ class Flow:
             ts.append(g)
             us.append(np.full(g.size, arc.u))
         return np.concatenate(ts), np.vstack(zs), np.concatenate(us)
+
+
+def _stop_message(oc: Any, t: float, z: np.ndarray) -> str:
+    """Message for an integration that stopped before ``tf`` (not on a switch)."""
+    if oc == hy.taylor_outcome.err_nf_state or not np.all(np.isfinite(z)):
+        return (f"integration stopped at t = {t}: non-finite state or timestep (the dynamics blew up, "
+                "e.g. a mass, radius or speed reached 0)")
+    return f"integration stopped at t = {t}: {oc}"
+
+
+def _stm_selection(model: Model, stm: Any) -> tuple[tuple[int, ...] | None, tuple[int, ...] | None]:
+    """``(z columns, param indices)`` of an STM selection (``(None, None)``: no STM)."""
+    if stm is None or (isinstance(stm, (bool, np.bool_)) and not stm):
+        return None, None
+    n2, npar = 2 * model.n, model.n_params
+    if isinstance(stm, (bool, np.bool_)):
+        return tuple(range(n2)), tuple(range(npar))
+    items = (stm,) if isinstance(stm, str) else tuple(stm)
+    z_index = {nm: i for i, nm in enumerate(model.state_names + model.costate_names)}
+    p_index = {nm: i for i, nm in enumerate(model.param_names)}
+    groups = {"full": (range(n2), range(npar)), "state": (range(model.n), ()),
+              "costate": (range(model.n, n2), ()), "params": ((), range(npar))}
+    zc: set[int] = set()
+    pc: set[int] = set()
+    for it in items:
+        if not isinstance(it, str):
+            raise InvalidInputError("stm", stm, "True/False, a keyword or a sequence of names")
+        if it in groups:
+            zc.update(groups[it][0])
+            pc.update(groups[it][1])
+        elif it in z_index:
+            zc.add(z_index[it])
+        elif it in p_index:
+            pc.add(p_index[it])
+        else:
+            raise InvalidInputError(
+                "stm", stm, f"names among {sorted(groups)}, {model.state_names + model.costate_names}, "
+                f"{model.param_names}")
+    if not zc and not pc:
+        raise InvalidInputError("stm", stm, "a non-empty selection")
+    return tuple(sorted(zc)), tuple(sorted(pc))
 
 
 class _TangentialSwitch(Exception):

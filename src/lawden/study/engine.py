@@ -30,7 +30,7 @@ from lawden.results import Result, Status
 from lawden.study.results_file import ResultsWriter, finished_cases, load_results, row_for
 from lawden.study.sampling import Case, cases
 from lawden.study.spec import Study
-from lawden.study.warm_file import load_states, resume_states, save_states, warm_path
+from lawden.study.warm_file import load_states, pickled, resume_states, save_states, warm_path
 
 log = logging.getLogger(__name__)
 
@@ -186,7 +186,7 @@ def run_study(
              study.name, len(all_cases), len(done), out, len(todo), len(chains))
     wfile = warm_path(out) if warm_start and save_warm else None
     warm: dict[int, Any] = {}
-    saved: dict[int, tuple[Case, Any]] = {}  # chain -> (case, warm state) of its last success
+    saved: dict[int, tuple[Case, bytes]] = {}  # chain -> (case, pickled warm state) of its last success
     if wfile is not None and done:
         saved = load_states(wfile, study, all_cases)
         warm = resume_states(saved, all_cases, load_results(out), {ch: q[0] for ch, q in chains.items()})
@@ -217,8 +217,8 @@ def run_study(
                     if outcome["success"]:
                         warm[c.chain] = outcome["warm_out"]
                         if wfile is not None and outcome["warm_out"] is not None:
-                            saved[c.chain] = (c, outcome["warm_out"])
                             try:
+                                saved[c.chain] = (c, pickled(outcome["warm_out"]))
                                 save_states(wfile, study, saved)
                             except (OSError, pickle.PicklingError) as exc:
                                 log.warning("warm states not saved to %s: %s", wfile, exc)

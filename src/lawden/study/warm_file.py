@@ -30,7 +30,7 @@ from lawden.study.spec import Study
 log = logging.getLogger(__name__)
 
 SUFFIX = ".warm.pkl"
-_FORMAT = 1
+_FORMAT = 2
 
 
 def warm_path(out: str | Path) -> Path:
@@ -42,8 +42,13 @@ def _key(study: Study) -> tuple:
     return (_FORMAT, study.name, study.application, tuple(p.column for p in study.parameters), study.chain)
 
 
-def save_states(path: Path, study: Study, states: Mapping[int, tuple[Case, Any]]) -> None:
-    """Write ``{chain: (case, warm state)}`` atomically."""
+def pickled(state: Any) -> bytes:
+    """A warm state as stored (pickled once, when its case finishes; the file holds these bytes)."""
+    return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
+
+
+def save_states(path: Path, study: Study, states: Mapping[int, tuple[Case, bytes]]) -> None:
+    """Write ``{chain: (case, pickled warm state)}`` atomically (:func:`pickled`)."""
     data = {"key": _key(study),
             "chains": {ch: {"case": c.index, "step": c.step, "inputs": dict(c.inputs), "state": w}
                        for ch, (c, w) in states.items()}}
@@ -57,8 +62,8 @@ def _same_inputs(a: Mapping[str, float], b: Mapping[str, float]) -> bool:
     return set(a) == set(b) and all(math.isclose(a[k], b[k], rel_tol=1e-12, abs_tol=1e-300) for k in a)
 
 
-def load_states(path: Path, study: Study, all_cases: Iterable[Case]) -> dict[int, tuple[Case, Any]]:
-    """The saved ``{chain: (case, warm state)}`` of ``study`` (entries checked against its cases).
+def load_states(path: Path, study: Study, all_cases: Iterable[Case]) -> dict[int, tuple[Case, bytes]]:
+    """The saved ``{chain: (case, pickled warm state)}`` of ``study`` (entries checked against its cases).
 
     ``{}`` when the file is absent, unreadable or another study's.
     """
@@ -83,7 +88,7 @@ def load_states(path: Path, study: Study, all_cases: Iterable[Case]) -> dict[int
     return out
 
 
-def resume_states(saved: Mapping[int, tuple[Case, Any]], all_cases: Iterable[Case],
+def resume_states(saved: Mapping[int, tuple[Case, bytes]], all_cases: Iterable[Case],
                   rows: Iterable[Mapping[str, Any]], first_todo: Mapping[int, Case]) -> dict[int, Any]:
     """Warm states to resume chains with (see the module docstring); ``{}`` when none applies.
 
@@ -109,10 +114,13 @@ def resume_states(saved: Mapping[int, tuple[Case, Any]], all_cases: Iterable[Cas
             continue
         between = [x for x in cs if x.chain == ch and c.step < x.step < first.step]
         if all(ok.get(x.index) is False for x in between):
-            out[ch] = state
+            try:
+                out[ch] = pickle.loads(state)  # noqa: S301 - the study's own file (module docstring)
+            except Exception as exc:  # noqa: BLE001 - e.g. a class renamed since: that chain starts cold
+                log.warning("warm state of chain %d not restored (%s): it starts cold", ch, exc)
     if out:
         log.info("resuming %d chains warm", len(out))
     return out
 
 
-__all__ = ["SUFFIX", "warm_path", "save_states", "load_states", "resume_states"]
+__all__ = ["SUFFIX", "warm_path", "pickled", "save_states", "load_states", "resume_states"]
