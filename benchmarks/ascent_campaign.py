@@ -29,14 +29,19 @@ within 1 m, eccentricity below 1e-9, transversality H_0(t_f) = 0), a formulation
 different from the solver's (r_f, v_f, gamma_f).  A success that fails it is counted as a
 "false success" (the issue requires 0).
 
-Run: ``/tmp/venv/bin/python benchmarks/ascent_campaign.py --cases 50 --seed 0 [--direct-fraction 0.1]
-[--apogee-frac 0.6]``.
+Fixed final time above the free optimum: when ``solve`` rejects its fixed-t_f solution, the
+campaign calls :func:`lawden.ascent.final_coast.final_coast_fallback` (the free-final-time optimum
+followed by a coast on the target orbit, verified; ``--no-fallback`` measures ``solve`` alone).
+Once ``solve`` runs that fallback itself (``"final-coast"`` in ``result.continuations``), the
+campaign does not call it a second time.
+
+Run: ``/tmp/venv/bin/python benchmarks/ascent_campaign.py --cases 500 --seed 0 [--direct-fraction 0.1]
+[--apogee-frac 0.6] [--final-time bi-impulse|optimal] [--no-fallback]``.
 """
 
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import logging
 import math
 import statistics
@@ -139,53 +144,11 @@ def direct_check(problem: UpperStageProblem, res) -> dict[str, Any]:
             "direct_time_s": time.perf_counter() - t}
 
 
-@dataclasses.dataclass
-class FallbackResult:
-    """What :func:`final_coast_fallback` returns (the fields the campaign reads)."""
-
-    success: bool
-    kind: str
-    solution: Any
-    final_mass_kg: float
-    final_time_s: float
-    arcs: list
-    message: str
-    route: str = "final-coast prototype"
-
-
-def final_coast_fallback(problem: UpperStageProblem) -> FallbackResult | None:
-    """PROTOTYPE of a proposed change to ``lawden.ascent.solve`` (not the default route).
-
-    When the fixed final time exceeds the free-final-time optimum t_f*, the optimum of the fixed-t_f
-    problem is the free optimum followed by a coast on the (circular) target orbit from t_f* to t_f:
-    burn-coast-burn-coast.  At t_f*, H = 0 and H_0 = lam_phi v / r = 0, so S = 0 there and the
-    switch is regular.  The composed solution is checked by the solver's own verifier
-    (:func:`lawden.ascent.verify.verify_solution`); the campaign then applies its independent check.
-    """
-    from lawden.ascent.shooting import Structure, polar_flow
-    from lawden.ascent.solve import solve
-    from lawden.ascent.verify import verify_solution
-
-    ro = solve(problem.with_final_time("optimal"))
-    if not ro.success or ro.final_time_s >= float(problem.final_time):
-        return None
-    so = ro.solution
-    s, st = so.scaled, so.structure
-    tf = float(problem.final_time) / s.tau
-    ts = np.concatenate([st.ts, [st.tf]])
-    u_last = st.u0 if st.ts.size % 2 == 0 else 1.0 - st.u0
-    if u_last < 0.5:  # ends with a coast already: extend it
-        ts = st.ts.copy()
-    zf = polar_flow().with_structure(0.0, so.z0, ts, tf, s.params, st.u0).zf
-    sol = dataclasses.replace(so, structure=Structure(st.u0, ts, tf), free_tf=False, zf=zf)
-    rep = verify_solution(sol, problem)
-    arcs = [{"kind": "burn" if u > 0.5 else "coast", "start_s": a * s.tau, "end_s": b * s.tau}
-            for a, b, u in sol.structure.arcs]
-    return FallbackResult(rep.ok, rep.kind, sol, float(zf[4] * s.M), tf * s.tau, arcs, rep.message)
-
-
 def run(cases: int, seed: int, direct_fraction: float = 0.1, apogee_frac: float = 0.6,
-        policy: str = "bi-impulse", fallback: bool = False) -> dict[str, Any]:
+        policy: str = "bi-impulse", fallback: bool = True) -> dict[str, Any]:
+    """Run the campaign; ``fallback``: on a rejected fixed-t_f solve, call
+    :func:`lawden.ascent.final_coast.final_coast_fallback` (unless ``solve`` already ran it)."""
+    from lawden.ascent.final_coast import final_coast_fallback
     from lawden.ascent.solve import solve
 
     rng = np.random.default_rng(seed)
@@ -198,13 +161,16 @@ def run(cases: int, seed: int, direct_fraction: float = 0.1, apogee_frac: float 
         row: dict[str, Any] = {**c, "solved": False, "verified": False, "reason": ""}
         try:
             p = make_problem(c, policy)
-            res = solve(p)
-            if fallback and not res.success and p.final_time != "optimal":
-                fb = final_coast_fallback(p)
+            row["problem_final_time_s"] = float(p.final_time) if p.final_time != "optimal" else float("nan")
+            res = solve(p, diagnostics=False)
+            if (fallback and not res.success and p.final_time != "optimal"
+                    and "final-coast" not in res.continuations):
+                fb = final_coast_fallback(p, diagnostics=False, failed=res)
                 if fb is not None and fb.success:
                     res = fb
             row["solved"] = bool(res.success)
             row["route"] = res.route
+            row["final_coast"] = "final-coast" in res.continuations
             row["final_mass_kg"] = res.final_mass_kg
             row["final_time_s"] = res.final_time_s
             if res.success:
@@ -236,16 +202,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--direct-fraction", type=float, default=0.1)
     ap.add_argument("--final-time", choices=("bi-impulse", "optimal"), default="bi-impulse",
                     help="fixed t_f = tof + (d1 + d2) / 2 of the bi-impulse transfer, or 'optimal'")
-    ap.add_argument("--fallback-final-coast", action="store_true",
-                    help="PROTOTYPE (not the default route): on a rejected fixed-t_f solve, the free optimum + a "
-                         "coast on the target orbit")
+    ap.add_argument("--no-fallback", action="store_true",
+                    help="do not call lawden.ascent.final_coast.final_coast_fallback on a rejected fixed-t_f solve "
+                         "(measures solve() alone)")
     ap.add_argument("--apogee-frac", type=float, default=0.6,
                     help="LEO cases: initial apogee up to this fraction of the way to the target")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
-    out = run(a.cases, a.seed, a.direct_fraction, a.apogee_frac, a.final_time, a.fallback_final_coast)
+    out = run(a.cases, a.seed, a.direct_fraction, a.apogee_frac, a.final_time, not a.no_fallback)
     print(f"ascent campaign: {out['cases']} cases, seed {out['seed']}, apogee fraction {a.apogee_frac:g}, "
-          f"final time {a.final_time}, fallback {'final-coast prototype' if a.fallback_final_coast else 'none'}, "
+          f"final time {a.final_time}, fallback {'none' if a.no_fallback else 'final-coast'}, "
           f"{time.perf_counter() - t0:.1f} s")
     print(f"  solved and verified: {out['solved_and_verified']} / {out['cases']} = {100 * out['rate']:.1f} %")
     print(f"  false successes (returned successful, fail the independent check): {out['false_success']}")
@@ -256,9 +222,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  direct check case {r['index']}: indirect {d['indirect_mass_kg']:.2f} kg, direct "
               f"{d['direct_mass_kg']:.2f} kg (success {d['direct_success']}), difference {d['difference_kg']:+.3f} kg"
               + (f" [{d['error'][:120]}]" if "error" in d else ""))
-    n_fb = sum(1 for r in out["rows"] if r.get("route") == "final-coast prototype" and r["verified"])
-    if n_fb:
-        print(f"  of which solved by the final-coast prototype: {n_fb}")
+    n_fb = sum(1 for r in out["rows"] if r.get("final_coast") and r["verified"])
+    print(f"  of which free optimum + final coast (lawden.ascent.final_coast): {n_fb}")
     fails = [r for r in out["rows"] if not (r["solved"] and r["verified"])]
     for r in fails:
         keys = ("kind", "h0_km", "gamma_deg", "v0_mps", "apogee0_km", "target_km", "m0_kg", "tw", "isp_s")

@@ -2,10 +2,17 @@
 
 Prints: compile time (model + plain integrator + cfuncs, and the STM integrator), warm flows
 per second at tol 1e-12, the cost of one flow with its full STM (10x10 + dzf/dparams) relative
-to a plain flow, and a peer measured in the same run: scipy's DOP853 on the same compiled RHS
-with an event on the switching function (rtol = atol = 1e-12).
+to a plain flow, the same for the reduced STM variants a shooting needs (``stm="costate"``,
+the 4 shooting unknowns, ``stm_tol=1e-9``), and a peer measured in the same run: scipy's DOP853
+on the same compiled RHS with an event on the switching function (rtol = atol = 1e-12).
 
-Run: ``/tmp/venv/bin/python benchmarks/flow_speed.py`` (targets: >= 1000 flows/s warm,
+Flow costs are the minimum over interleaved repetitions of the **CPU time of this thread**
+(``time.thread_time``), so that the ratios stay meaningful on a loaded machine; the wall-clock
+rate is printed too.  heyoka keeps compiled code in an on-disk cache (``~/.cache/heyoka``): a
+second run compiles in a fraction of a second; ``--cold`` disables that cache for this process
+(true compile times).
+
+Run: ``/tmp/venv/bin/python benchmarks/flow_speed.py [--cold]`` (targets: >= 1000 flows/s warm,
 STM flow <= 3x plain, compile <= 3 s).
 """
 
@@ -13,6 +20,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 import time
 from pathlib import Path
 
@@ -69,7 +77,25 @@ def dop853_flow(model, z0, tf, p):
         t += 1e-9
 
 
+def cpu_cost(flows, args, reps=15, inner=5):
+    """Min over interleaved repetitions of the thread CPU time of one call, per flow."""
+    best = {k: math.inf for k in flows}
+    for f in flows.values():
+        f(*args)
+    for _ in range(reps):
+        for k, f in flows.items():
+            t = time.thread_time()
+            for _ in range(inner):
+                f(*args)
+            best[k] = min(best[k], (time.thread_time() - t) / inner)
+    return best
+
+
 def main():
+    if "--cold" in sys.argv:
+        import heyoka as hy
+
+        hy.llvm_state.set_diskcache_enabled(False)
     ps, z0, p, tf = setup()
     t = time.perf_counter()
     m = polar_model()
@@ -81,11 +107,34 @@ def main():
     stm.compile()
     t_compile_stm = time.perf_counter() - t
 
+    t = time.perf_counter()
+    red = Flow(m, tol=1e-12, stm="costate")
+    red.compile()
+    t_compile_red = time.perf_counter() - t
+    t = time.perf_counter()
+    red4 = Flow(m, tol=1e-12, stm=("lam_r", "lam_v", "lam_gamma", "lam_m"))
+    red4.compile()
+    t_compile_red4 = time.perf_counter() - t
+    t = time.perf_counter()
+    loose = Flow(m, tol=1e-12, stm="costate", stm_tol=1e-9)
+    loose.compile()
+    t_compile_loose = time.perf_counter() - t
+    loose4 = Flow(m, tol=1e-12, stm=("lam_r", "lam_v", "lam_gamma", "lam_m"), stm_tol=1e-6)
+    loose4.compile()
+
     r = plain(0.0, z0, tf, p)
     rs = stm(0.0, z0, tf, p)
     assert r.structure == "101" and np.allclose(r.zf, rs.zf, rtol=1e-10, atol=1e-12)
+    stm_err = {}
+    for key, f in (("costate", red), ("lam4", red4), ("loose", loose), ("loose4", loose4)):
+        rr = f(0.0, z0, tf, p)  # the reduced STMs are the full one's columns
+        cols = list(f.stm_columns)
+        stm_err[key] = np.abs(rr.stm[:, cols] - rs.stm[:, cols]).max() / np.abs(rs.stm[:, cols]).max()
+        assert stm_err[key] < 1e-6
     dt_plain = timeit(lambda: plain(0.0, z0, tf, p))
     dt_stm = timeit(lambda: stm(0.0, z0, tf, p))
+    cpu = cpu_cost({"plain": plain, "full": stm, "costate": red, "lam4": red4, "loose": loose, "loose4": loose4},
+                   (0.0, z0, tf, p))
     dt_peer = timeit(lambda: dop853_flow(m, z0, tf, p), min_time=2.0, min_n=3)
     z_peer = dop853_flow(m, z0, tf, p)
 
@@ -96,9 +145,20 @@ def main():
     print(f"import lawden.pmp + ascent.models     : {T_IMPORT:7.3f} s")
     print(f"compile: model + plain flow + cfuncs  : {t_compile_plain:7.3f} s")
     print(f"compile: STM flow (var_ode_sys)       : {t_compile_stm:7.3f} s")
-    print(f"compile total                          : {t_compile_plain + t_compile_stm:7.3f} s   (target <= 3 s)")
-    print(f"plain flow (warm)                      : {dt_plain * 1e6:9.1f} us -> {1 / dt_plain:8.0f} flows/s (target >= 1000)")
-    print(f"flow with full STM + dzf/dparams       : {dt_stm * 1e6:9.1f} us -> ratio {dt_stm / dt_plain:5.2f} x plain (target <= 3)")
+    print(f"compile total                          : {t_compile_plain + t_compile_stm:7.3f} s   (target <= 3 s)"
+          + ("  [cold: disk cache off]" if "--cold" in sys.argv else "  [heyoka disk cache on]"))
+    print(f"compile: stm='costate' / 4 unknowns / stm_tol=1e-9 : {t_compile_red:.3f} / {t_compile_red4:.3f} / "
+          f"{t_compile_loose:.3f} s")
+    print(f"plain flow (warm, wall clock)          : {dt_plain * 1e6:9.1f} us -> {1 / dt_plain:8.0f} flows/s (target >= 1000)")
+    print(f"flow with full STM (wall clock)        : {dt_stm * 1e6:9.1f} us -> ratio {dt_stm / dt_plain:5.2f} x plain")
+    c0 = cpu["plain"]
+    print(f"CPU time per flow, plain               : {c0 * 1e6:9.1f} us -> {1 / c0:8.0f} flows/s of one core")
+    stm_err["full"] = 0.0
+    for key, label in (("full", "full STM 10x13 (stm=True)"), ("costate", 'stm="costate" (10x5)'),
+                       ("lam4", "4 shooting unknowns (10x4)"), ("loose", 'stm="costate", stm_tol=1e-9'),
+                       ("loose4", "4 unknowns, stm_tol=1e-6")):
+        print(f"CPU time, {label:29s}: {cpu[key] * 1e6:9.1f} us -> ratio {cpu[key] / c0:5.2f} x plain (target <= 3)"
+              f"  STM rel. diff {stm_err[key]:.1e}")
     print(f"peer scipy DOP853 + event on S         : {dt_peer * 1e6:9.1f} us -> lawden plain is {dt_peer / dt_plain:6.1f} x faster")
     print(f"  |zf(DOP853) - zf(lawden)|_inf        : {np.max(np.abs(z_peer - r.zf)):.2e} (scaled units)")
 
@@ -117,6 +177,12 @@ def main():
     assert a.success and b.success and ref["tf_s"] == 3183.2
     print(f"shooting solve, ShootingFunction.solve : {dt_sf * 1e3:9.2f} ms ({a.nfev} plain + {a.njev} STM flows)")
     print(f"shooting solve, jac=True (peer)        : {dt_jt * 1e3:9.2f} ms ({b.nfev} STM flows) -> {dt_jt / dt_sf:4.1f} x slower")
+    sf_l = ShootingFunction(loose, 0.0, z0, [5, 7, 8, 9], tf, p, pieces)
+    dt_l = timeit(lambda: sf_l.solve(y0), min_time=1.0, min_n=5)
+    c = sf_l.solve(y0)
+    assert c.success and np.allclose(c.x, a.x, rtol=1e-10, atol=0)
+    print(f"shooting solve, stm='costate' + stm_tol=1e-9 : {dt_l * 1e3:6.2f} ms ({c.nfev} plain + {c.njev} STM flows, "
+          f"same solution to {np.max(np.abs(c.x / a.x - 1)):.1e})")
 
 
 if __name__ == "__main__":

@@ -4,14 +4,17 @@ Prints, for a 200-case sweep of the upper stage (thrust x Isp, Cerf 2012 case 1 
 
 * wall time serial (cold), on 2 local worker processes (cold), and serial warm-started
   (each case from its solved neighbour along the snake path, chains of 20);
-* the per-case solve time cold / warm ratio (the issue asks for >= 3x).
+* the per-case solve time cold / warm ratio (the issue asks for >= 3x), in wall time per row and
+  in CPU time of this process (``time.process_time``: what a loaded shared machine inflates least);
+* the same ratio measured chain by chain in turn (each chain solved cold, then warm-started, right
+  after each other), so that both peers see the same load (``--no-interleave`` skips it).
 
 Until ``lawden.ascent.solve.solve`` exists it says so and runs the same three modes on
 the cheap impulsive runner (Hohmann + optimal plane-change split) instead, which
 measures the machinery's overhead, not a solver's.  Then the transfer table of the
 first 100 GTOC9 objects (9900 ordered pairs x 2 dates), serial vs 2 workers.
 
-Run: /tmp/venv/bin/python benchmarks/sweep.py [--cases 200] [--workers 2]
+Run: /tmp/venv/bin/python benchmarks/sweep.py [--cases 200] [--workers 2] [--repeat K] [--no-table]
 """
 
 from __future__ import annotations

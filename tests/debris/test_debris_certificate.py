@@ -105,38 +105,48 @@ def test_gap_that_does_not_close_is_not_certified(cerf_campaign):
     assert not solve_exact(cerf_campaign, time_limit=0.0)["certified"]
 
 
-def _enumerate_two_legs(c, n_grid=240):
-    """Best plan of a 3-debris campaign by exhaustive enumeration of the ordered triples, each
-    time split from a fine (T1, T2) grid (cheaper sense per leg) refined by SLSQP."""
+def _enumerate(c, n_grid):
+    """Best plan by exhaustive enumeration of every ordered subset (path), each time split from a
+    full grid of the durations (n_grid values per leg, cheaper sense per leg, departure dates from
+    the partial sums) refined by SLSQP from the grid optimum."""
     m = LegModel(c)
     B = c.transfer_time_budget
-    off = leg_offsets(m, 2)
+    L = c.n_legs
+    off = leg_offsets(m, L)
     Tg = np.linspace(B / n_grid, B, n_grid)
-    extra = c.dv_deorb * 3
+    extra = c.dv_deorb * c.n_select
     best = (np.inf, None)
-    for p in itertools.permutations(range(c.n_candidates), 3):
-        c1 = m.cost(p[0], p[1], off[0], Tg)[0]
-        c2 = m.cost(p[1], p[2], off[1] + Tg[:, None], Tg[None, :])[0]
-        tot = c1[:, None] + c2
-        tot = np.where(Tg[:, None] + Tg[None, :] <= B * (1 + 1e-12), tot, np.inf)
-        k = np.unravel_index(np.argmin(tot), tot.shape)
-        if not np.isfinite(tot[k]):
+    for p in itertools.permutations(range(c.n_candidates), L + 1):
+        tot = np.zeros(())
+        elapsed = np.zeros(())
+        for k in range(L):
+            shape = (1,) * k + (n_grid,)
+            Tk = Tg.reshape(shape)
+            tot = tot[..., None] + m.cost(p[k], p[k + 1], off[k] + elapsed[..., None], Tk)[0]
+            elapsed = elapsed[..., None] + Tk
+        tot = np.where(elapsed <= B * (1 + 1e-12), tot, np.inf)
+        q = np.unravel_index(np.argmin(tot), tot.shape)
+        if not np.isfinite(tot[q]):
             continue
-        T0 = np.array([Tg[k[0]], Tg[k[1]]])
-        v = min(float(tot[k]), optimize_split(m, p, B, T0)["total"])
-        assert v <= evaluate(m, p, T0)["total"] + 1e-9
+        T0 = Tg[np.array(q)]
+        assert evaluate(m, p, T0)["total"] == pytest.approx(float(tot[q]), abs=1e-9)
+        v = min(float(tot[q]), optimize_split(m, p, B, T0)["total"])
         if v + extra < best[0]:
             best = (v + extra, p)
     return best
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("case", ["table4", "synthetic"])
+@pytest.mark.parametrize("case", ["table4", "synthetic", "table4_3legs"])
 def test_certified_optimum_against_brute_force(case, table4):
     """Small instances: the certified optimum is not above the enumerated best by more than the
     certificate's gap, and the proven lower bound is below the enumerated best."""
+    n_grid = 240
     if case == "table4":
         c = campaign([table4[k] for k in (0, 2, 4, 6, 8, 10)], n_select=3, duration_days=150.0)
+    elif case == "table4_3legs":  # 4 of 5, 120 paths, 40^3 duration grid each
+        c = campaign([table4[k] for k in (1, 4, 6, 7, 9)], n_select=4, duration_days=240.0)
+        n_grid = 40
     else:  # spread RAAN rates (0.1 deg/day): the date-aware bounds are switched on
         rng = np.random.default_rng(5)
         deb = [Debris(id=f"s{k}", a=float(a), ecc=0.0, inc=float(np.radians(i)), raan=float(np.radians(o)))
@@ -145,7 +155,7 @@ def test_certified_optimum_against_brute_force(case, table4):
         c = campaign(deb, n_select=3, duration_days=200.0, t_deorb=3.0 * DAY, dv_deorb=50.0)
     r = plan(c, method="exact")
     assert r.success
-    best, p = _enumerate_two_legs(c)
+    best, p = _enumerate(c, n_grid)
     assert np.isfinite(best)
     assert r.certified_optimal
     assert r.lower_bound_mps <= best + 1e-6

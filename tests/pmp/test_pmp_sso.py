@@ -12,6 +12,7 @@ import pytest
 from pmp_cases import SSOCase, load_reference, table8_guess
 
 from lawden.ascent.models import polar_model
+from lawden.errors import InvalidInputError
 from lawden.pmp import (
     Flow,
     Residual,
@@ -238,3 +239,94 @@ def test_pc_continuation_in_tf_on_the_sso_case(sso, sso_flow_stm):
     case = SSOCase(sso.ps, sso.x0, sso.params, t1, sso.r_f, sso.v_f)
     direct = solve_shooting(case.fun_jac(sso_flow_stm), res.x * (1 + 1e-3), jac=True)
     assert direct.success and np.allclose(res.x, direct.x, rtol=1e-9)
+
+
+def test_reduced_stm_selection_matches_fd_across_both_switches(sso, sso_flow, sso_flow_stm):
+    """``stm=("costate", "T")`` integrates 6 variational columns instead of 13; the saltation
+    jumps are applied in place to the selected columns, so they are as exact as the full STM
+    (central differences through both switches) and equal to its columns."""
+    z0 = sso.z0(_y_ref())
+    red = Flow(polar_model(), tol=1e-12, stm=("costate", "T"))
+    assert red.stm and not red.stm_full and red.stm_columns == (5, 6, 7, 8, 9) and red.stm_params == (0,)
+    r = red(0.0, z0, sso.tf, sso.params)
+    full = sso_flow_stm(0.0, z0, sso.tf, sso.params)
+    assert r.structure == full.structure == "101"
+    assert np.allclose(r.zf, full.zf, rtol=1e-12, atol=1e-14)
+    scale = np.abs(full.stm[:, 5:]).max()
+    assert np.abs(r.stm[:, 5:] - full.stm[:, 5:]).max() < 1e-9 * scale
+    assert np.abs(r.dzf_dp[:, 0] - full.dzf_dp[:, 0]).max() < 1e-9 * np.abs(full.dzf_dp[:, 0]).max()
+    # columns not selected are nan (shapes kept), dzf/dt0 needs every z column
+    assert np.isnan(r.stm[:, :5]).all() and np.isnan(r.dzf_dp[:, 1:]).all() and r.dzf_dt0 is None
+    J_fd = fd_jacobian(lambda c: sso_flow(0.0, np.r_[z0[:5], c], sso.tf, sso.params).zf, z0[5:], rel_step=1e-7)
+    for j in (0, 2, 3, 4):  # lam_r, lam_v, lam_gamma, lam_m (lam_phi: column checked in the full test)
+        err = np.abs(r.stm[:, 5 + j] - J_fd[:, j])
+        sc = np.maximum(np.abs(J_fd[:, j]), 1e-3 * np.abs(J_fd).max())
+        assert (err / sc).max() < 1e-5, (j, err / sc)
+    # a ShootingFunction on the reduced flow solves the SSO case as the full one does
+    pieces = [Residual.z("r(tf)", 0, sso.r_f), Residual.z("v(tf)", 2, sso.v_f),
+              Residual.z("gamma(tf)", 3, 0.0), Residual.z("lam_m(tf)", 9, 1.0)]
+    sf = ShootingFunction(red, 0.0, z0, [5, 7, 8, 9], sso.tf, sso.params, pieces)
+    res = sf.solve(table8_guess(sso))
+    assert res.success and np.allclose(res.x, _y_ref(), rtol=1e-9, atol=0)
+
+
+def test_stm_selection_is_validated():
+    m = polar_model()
+    with pytest.raises(InvalidInputError, match="stm"):
+        Flow(m, stm=("lam_x",))
+    with pytest.raises(InvalidInputError, match="stm"):
+        Flow(m, stm=())
+    f = Flow(m, stm="costate")
+    assert f.stm_columns == (5, 6, 7, 8, 9) and f.stm_params == ()
+    assert Flow(m, stm=True).stm_full and not Flow(m, stm=False).stm
+    pieces = [Residual.z("r(tf)", 0, 1.0)]
+    with pytest.raises(InvalidInputError, match="unknowns"):
+        ShootingFunction(Flow(m, stm=("lam_v",)), 0.0, np.ones(10), [5], 1.0, [1.0, 1.0, 1.0], pieces)
+
+
+def test_flow_from_an_invalid_state_fails_with_a_message(sso, sso_flow, sso_flow_stm, capfd):
+    """m = 0 at t0: the dynamics (T/m) are not finite at z0 -> success=False, a message, no
+    heyoka warning on stderr (it used to report a nan timestep)."""
+    z0 = sso.z0(_y_ref())
+    z0[4] = 0.0
+    for fl in (sso_flow, sso_flow_stm):
+        r = fl(0.0, z0, sso.tf, sso.params)
+        assert not r.success and "not finite at the initial state" in r.message and "m" in r.message
+        assert r.arcs == [] and np.isnan(r.zf).all()
+    assert "heyoka" not in capfd.readouterr().err
+
+
+def test_flow_whose_dynamics_blow_up_fails_cleanly(sso, sso_flow, sso_flow_stm, capfd):
+    """A full burn that exhausts the mass (T = 180 kN, v_e = 4413 m/s: m = 0 after 980 s <
+    tf = 3183 s): heyoka stops on a non-finite state; the flow fails with that message at a time
+    before the depletion, records no spurious switch and prints no heyoka warning (its
+    err_nf_state outcome used to be read as a switching event, and the flow went on from nan)."""
+    z0 = np.r_[sso.x0, 0.0, 0.0, 1.0, 0.0, 0.0]  # lam_v = 1, lam_m = 0: S = T/m > 0 throughout
+    t_empty = sso.x0[4] / (sso.params[0] / sso.params[1])
+    assert abs(sso.ps.time_to_si(t_empty) - 40000.0 / (180e3 / (450 * 9.80665))) < 1e-6
+    for fl in (sso_flow, sso_flow_stm):
+        r = fl(0.0, z0, sso.tf, sso.params)
+        assert not r.success and "non-finite" in r.message, r.message
+        assert r.structure == "1" and r.switch_times.size == 0
+        assert r.arcs[-1].t_end <= t_empty
+    assert "heyoka" not in capfd.readouterr().err
+
+
+def test_looser_stm_tolerance_keeps_the_state_accurate_and_the_jacobian_exact(sso, sso_flow, sso_flow_stm):
+    """``stm_tol=1e-9``: zf, arcs and switching times come from the flow at tol = 1e-12 (equal
+    to the plain flow's), the STM from a variational integration at 1e-9, which still matches
+    the full STM at 1e-12 to ~1e-8 and central differences to 1e-6."""
+    z0 = sso.z0(_y_ref())
+    loose = Flow(polar_model(), tol=1e-12, stm="costate", stm_tol=1e-9)
+    r = loose(0.0, z0, sso.tf, sso.params)
+    ref = sso_flow(0.0, z0, sso.tf, sso.params)
+    full = sso_flow_stm(0.0, z0, sso.tf, sso.params)
+    assert r.success and np.array_equal(r.zf, ref.zf) and np.array_equal(r.switch_times, ref.switch_times)
+    assert "stm_fallback" not in r.extra
+    err = np.abs(r.stm[:, 5:] - full.stm[:, 5:]) / np.abs(full.stm[:, 5:]).max(axis=0)
+    assert 0.0 < err.max() < 1e-7
+    _, J = sso.fun_jac(loose)(_y_ref())
+    J_fd = fd_jacobian(sso.fun(sso_flow), _y_ref(), rel_step=1e-6)
+    assert (np.abs(J - J_fd) / np.abs(J_fd)).max() < 1e-6
+    with pytest.raises(InvalidInputError, match="stm_tol"):
+        Flow(polar_model(), tol=1e-12, stm=True, stm_tol=1e-13)

@@ -64,6 +64,7 @@ class LowThrustResult(Result):
     eps: float = float("nan")
     seconds: float = 0.0
     unknowns: list = field(default_factory=list)
+    verification: dict = field(default_factory=dict)
 
     def summary_rows(self):
         rows = super().summary_rows()
@@ -137,29 +138,44 @@ def solve_energy(problem: LowThrustProblem, elements="cartesian", p0=None, *, to
     return _result(tr, sol, 1.0, hist, t)
 
 
-def eps_ladder(tr: Transcription, y, eps0=1.0, eps_end=1e-4, factor=0.2, min_ratio=0.97,
-               maxfev=100):
-    """Geometric continuation in eps from ``eps0`` to ``eps_end`` (warm starts, step control).
+@dataclass
+class _Step(Result):
+    """One shooting solve as the engine's continuation driver sees it."""
 
-    On failure the ratio eps_next/eps is moved halfway (in log) towards 1; on success it
-    is squared back towards ``factor``.  Returns (y, eps reached, history, success).
+    x: np.ndarray | None = None
+
+
+def eps_ladder(tr: Transcription, y, eps0=1.0, eps_end=1e-4, factor=0.2, maxfev=100):
+    """Continuation in eps from ``eps0`` to ``eps_end`` on :func:`lawden.pmp.continuation`.
+
+    The continuation parameter is q = log10(eps) (steps of log10(1/factor), halved on
+    failure, doubled on success, by the engine's driver).  Returns (y, eps reached,
+    history, success).
     """
-    hist = []
-    eps = eps0
-    ratio = factor
-    while eps > eps_end * (1 + 1e-12):
-        eps_try = max(eps * ratio, eps_end)
-        sol = newton(tr, y, eps_try, method="hybr", maxfev=maxfev)
-        hist.append({"eps": eps_try, "success": sol["success"], "residual_norm": sol["residual_norm"],
-                     "nfev": sol["nfev"]})
-        if sol["success"]:
-            y, eps = sol["x"], eps_try
-            ratio = max(factor, ratio**2)
-        else:
-            ratio = math.sqrt(ratio)
-            if ratio > min_ratio:
-                return y, eps, hist, False
-    return y, eps, hist, True
+    from lawden.pmp import continuation
+
+    def step(q, y_guess):
+        sol = newton(tr, y_guess, 10.0**q, method="hybr", maxfev=maxfev)
+        return _Step(success=sol["success"], status=0 if sol["success"] else 2, message=sol["message"],
+                     nfev=sol["nfev"], residual_norm=sol["residual_norm"], x=sol["x"])
+
+    q0, q1 = math.log10(eps0), math.log10(eps_end)
+    res = continuation(step, np.asarray(y, float), q0, q1, step=math.log10(1.0 / factor), step_min=0.005,
+                       step_max=1.0, grow=2.0, record=lambda r, q: {"eps": 10.0**q})
+    hist = [dict(row) for row in res.history]
+    eps = 10.0 ** float(res.param)
+    return np.asarray(res.x, float), eps, hist, bool(res.success)
+
+
+def verify(tr: Transcription, y, eps: float = 0.0, rtol: float = 1e-8):
+    """Independent check of an extremal with :func:`lawden.pmp.verify_flow` (DOP853)."""
+    from lawden.pmp import verify_flow
+
+    p0, tf = tr.split(y)
+    fr = tr.flow_result(y, eps)
+    if not tr.system.bang_bang:
+        raise InvalidInputError("tr", tr.objective, "a bang-bang transcription (engine flow)")
+    return verify_flow(tr.model, 0.0, tr.z0(p0), tf, tr.params(eps), fr.arcs, fr.zf, rtol=rtol)
 
 
 def solve_fuel(problem: LowThrustProblem, elements="cartesian", p0=None, *, tol=1e-12,
@@ -188,7 +204,14 @@ def solve_fuel(problem: LowThrustProblem, elements="cartesian", p0=None, *, tol=
     sol = newton(trb, y, 0.0, method="hybr", maxfev=100)
     hist.append({"eps": 0.0, "success": sol["success"], "residual_norm": sol["residual_norm"],
                  "nfev": sol["nfev"]})
-    return _result(trb, sol, 0.0, hist, t)
+    res = _result(trb, sol, 0.0, hist, t)
+    if res.success:
+        rep = verify(trb, sol["x"], 0.0, rtol=1e-7)
+        res.verification = {k: [float(v[0]), float(v[1]), bool(v[2])] for k, v in rep.checks.items()}
+        if not rep.ok:
+            res.success, res.status = False, int(Status.VERIFICATION_FAILED)
+            res.message = "extremal failed independent verification (lawden.pmp.verify_flow)"
+    return res
 
 
 def _fail(res: LowThrustResult, msg: str, hist, t) -> LowThrustResult:

@@ -9,23 +9,27 @@ is integrated the same way with three regimes switched at ``law = 0`` and
 ``law = 1``.
 
 With ``stm=True`` the variational equations (``hy.var_ode_sys``, order 1,
-w.r.t. ``z0`` and the user parameters) are integrated alongside.  The STM is
-restarted at identity on every arc and the arcs are composed with the
-saltation matrix of each switch (the jump due to the switching time's
-dependence on the unknowns)::
+w.r.t. ``z0`` and the user parameters) are integrated alongside; ``stm`` may
+also select the columns a shooting needs (``"costate"``, names), which is
+cheaper, and ``stm_tol`` loosens the tolerance of the variational part.  At
+each switch the saltation matrix (the jump due to the switching time's
+dependence on the unknowns) is applied in place to the integrated columns::
 
     Phi+ = (I + (f+ - f-) dS^T / (dS . f-)) Phi-
     D+   = (I + (f+ - f-) dS^T / (dS . f-)) D-  + (f+ - f-) S_p^T / (dS . f-)
 
 so ``res.stm`` is the exact derivative ``dz(tf)/dz(t0)`` across structure.
 
-The integrators are compiled once per (model, tol, stm) and kept: a call only
-sets time, state and parameters in place.  See docs/design/engine.md.
+The integrators are compiled once per (model, tol, STM selection, compact
+mode) and kept: a call only sets time, state and parameters in place.  A flow
+whose dynamics are not finite at ``z0`` or blow up on the way returns
+``success=False`` with a message.  See docs/design/engine.md.
 """
 
 from __future__ import annotations
 
 import logging
+import math
 import time as _time
 import weakref
 from collections.abc import Sequence
@@ -135,6 +139,14 @@ class Flow:
         flow, on for the variational one, see docs/design/engine.md).
     max_switches : int
         A flow with more switches fails (chattering guard).
+    stm_tol : float, optional
+        Tolerance of the variational integrator (default: ``tol``, one integration
+        gives the state and the STM).  A looser value (e.g. 1e-9) makes the STM
+        cheaper (lower Taylor order, fewer steps): the flow then integrates the
+        state at ``tol`` (``zf``, arcs, switching times) and the STM separately at
+        ``stm_tol``; if the two disagree on the arc structure the STM is redone at
+        ``tol`` (``res.extra["stm_fallback"] = True``).  The Jacobian is then
+        accurate to about ``stm_tol``, plenty for Newton (the residuals keep ``tol``).
     """
 
     def __init__(
@@ -144,6 +156,7 @@ class Flow:
         stm: bool | str | Sequence[str] = False,
         compact_mode: bool | None = None,
         max_switches: int = 100,
+        stm_tol: float | None = None,
     ) -> None:
         if not isinstance(model, Model):
             raise InvalidInputError("model", model, "a lawden.pmp.Model")
@@ -151,6 +164,9 @@ class Flow:
             raise InvalidInputError("tol", tol, "a tolerance in (0, 1)")
         self.model = model
         self.tol = float(tol)
+        self.stm_tol = self.tol if stm_tol is None else float(stm_tol)
+        if not (self.tol <= self.stm_tol < 1.0):
+            raise InvalidInputError("stm_tol", stm_tol, f"None or a tolerance in [tol = {self.tol}, 1)")
         self.compact_mode = compact_mode
         self.max_switches = int(max_switches)
         self._n2 = 2 * model.n
@@ -168,10 +184,11 @@ class Flow:
         self.compile_time = 0.0
 
     # -- integrators -----------------------------------------------------
-    def _integrator(self, var: bool) -> Any:
+    def _integrator(self, var: bool, tol: float | None = None) -> Any:
+        tol = self.tol if tol is None else tol
         cm = self.compact_mode if self.compact_mode is not None else var
         sel = (self.stm_columns, self.stm_params) if var else None
-        key = (self.tol, sel, cm)
+        key = (tol, sel, cm)
         cache = _CACHE.setdefault(self.model, {})
         ta = cache.get(key)
         if ta is not None:
@@ -194,7 +211,7 @@ class Flow:
             events = [hy.t_event(law * en + (1.0 - en)), hy.t_event((law - 1.0) * en + (1.0 - en))]
         z0 = np.zeros(self._n2)
         z0[: m.n] = 1.0  # dummy non-singular state for construction
-        kw = dict(tol=self.tol, compact_mode=cm, pars=np.zeros(npf))
+        kw = dict(tol=tol, compact_mode=cm, pars=np.zeros(npf))
         if events:
             kw["t_events"] = events
         if var:
@@ -212,7 +229,9 @@ class Flow:
     def compile(self) -> float:
         """Compile the integrator(s) this flow uses now; return the time spent [s]."""
         t = _time.perf_counter()
-        self._integrator(self.stm)
+        self._integrator(self.stm, self.stm_tol)
+        if self.stm and self.stm_tol != self.tol:
+            self._integrator(False)
         m = self.model
         _ = m._cf_rhs, m._cf_H
         if m.bang_bang:
@@ -366,7 +385,26 @@ class Flow:
         return self._run(t0, z0, tf, p, u, ts)
 
     def _run(self, t0: float, z0: np.ndarray, tf: float, p: np.ndarray, u: float, imposed: np.ndarray | None) -> FlowResult:
-        var = self.stm
+        if not self.stm or self.stm_tol == self.tol:
+            return self._propagate(self.stm, self.tol, t0, z0, tf, p, u, imposed)
+        # state at tol, STM at stm_tol (see the class docstring)
+        res = self._propagate(False, self.tol, t0, z0, tf, p, u, imposed)
+        if not res.success:
+            return res
+        rv = self._propagate(True, self.stm_tol, t0, z0, tf, p, u, imposed)
+        gap = math.sqrt(self.stm_tol) * (1.0 + np.abs(res.switch_times))
+        same = (rv.success and rv.structure == res.structure
+                and bool(np.all(np.abs(rv.switch_times - res.switch_times) <= gap)))
+        if not same:
+            log.debug("STM at stm_tol = %g disagrees with the flow at tol (structure %s vs %s): redone at tol",
+                      self.stm_tol, rv.structure, res.structure)
+            rv = self._propagate(True, self.tol, t0, z0, tf, p, u, imposed)
+            res.extra["stm_fallback"] = True
+        res.stm, res.dzf_dp, res.dzf_dt0, res.dzf_dts = rv.stm, rv.dzf_dp, rv.dzf_dt0, rv.dzf_dts
+        return res
+
+    def _propagate(self, var: bool, tol: float, t0: float, z0: np.ndarray, tf: float, p: np.ndarray, u: float,
+                   imposed: np.ndarray | None) -> FlowResult:
         m = self.model
         n2 = self._n2
         f0 = self._f(z0, p, u if (m.bang_bang or m.clamped) else None)
@@ -377,8 +415,11 @@ class Flow:
                               success=False, structure_imposed=imposed is not None,
                               message=f"dynamics not finite at the initial state (d/dt of {', '.join(bad)} = "
                                       "nan or inf): invalid z0 or params for this model")
-        ta = self._integrator(var)
+        ta = self._integrator(var, tol)
         events = (m.bang_bang or m.clamped) and imposed is None
+        # heyoka reports terminal event j as the outcome -1 - j; its other outcomes
+        # (err_nf_state, step_limit, ...) are large negative codes, not switches.
+        n_events = 1 if m.bang_bang else (2 if m.clamped else 0)
         self._reset(ta, var, t0, z0, p, u, events)
         k_var = self._nargs
         kz = self._kz
@@ -426,7 +467,7 @@ class Flow:
                     dts_cols.append(self._f(z, p, u) - self._f(z, p, u_new))
                 switches.append(t_now)
                 k += 1
-            elif code < 0:  # terminal event -1 - code: S = 0 (bang-bang), law = 0 or 1 (clamped)
+            elif -n_events <= code < 0:  # terminal event -1 - code: S = 0 (bang-bang), law = 0 or 1 (clamped)
                 u_new = self._next_mode(u, -1 - code)
                 arcs.append(Arc(t, t_now, u))
                 switches.append(t_now)

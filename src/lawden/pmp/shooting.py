@@ -244,7 +244,8 @@ class ShootingFunction:
     Parameters
     ----------
     flow : Flow
-        A flow with ``stm=True``.
+        A flow with ``stm=True``, or with an STM selection covering the unknowns
+        (e.g. ``stm="costate"``, cheaper).
     t0 : float
     z0 : array_like (2n,)
         Template of the initial extended state (fixed entries).
@@ -270,6 +271,10 @@ class ShootingFunction:
         self.pieces = tuple(pieces)
         self.free_tf = bool(free_tf)
         self.names = tuple(p.name for p in self.pieces)
+        missing = sorted(set(self.unknowns.tolist()) - set(getattr(flow, "stm_columns", self.unknowns.tolist())))
+        if missing:
+            raise InvalidInputError("unknowns", self.unknowns.tolist(),
+                                    f"indices among the flow's STM columns {tuple(flow.stm_columns)} (missing {missing})")
         n_y = self.unknowns.size + (1 if self.free_tf else 0)
         if len(self.pieces) != n_y:
             raise InvalidInputError("pieces", self.names, f"{n_y} residuals (one per unknown)")
