@@ -330,3 +330,14 @@ def test_looser_stm_tolerance_keeps_the_state_accurate_and_the_jacobian_exact(ss
     assert (np.abs(J - J_fd) / np.abs(J_fd)).max() < 1e-6
     with pytest.raises(InvalidInputError, match="stm_tol"):
         Flow(polar_model(), tol=1e-12, stm=True, stm_tol=1e-13)
+
+
+def test_reduced_stm_with_imposed_structure(sso, sso_flow):
+    """Imposed switching times: the reduced STM runs through (no saltation) and equals the full
+    composition's columns; dzf_dts needs the full STM and is None for a selection."""
+    z0 = sso.z0(_y_ref())
+    ts = sso_flow(0.0, z0, sso.tf, sso.params).switch_times
+    full = Flow(polar_model(), tol=1e-12, stm=True).with_structure(0.0, z0, ts, sso.tf, sso.params, 1.0)
+    red = Flow(polar_model(), tol=1e-12, stm="costate").with_structure(0.0, z0, ts, sso.tf, sso.params, 1.0)
+    assert red.structure_imposed and red.dzf_dts is None and full.dzf_dts.shape == (10, 2)
+    assert np.abs(red.stm[:, 5:] - full.stm[:, 5:]).max() < 1e-9 * np.abs(full.stm[:, 5:]).max()

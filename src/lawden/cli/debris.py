@@ -27,6 +27,9 @@ def plan_cmd(
     dv_deorb: float = typer.Option(0.0, "--dv-deorb", help="Operations delta-v per debris [m/s]."),
     start: str = typer.Option(None, "--start", help="Fictitious start node (injection orbit) 'a_km,i_deg,raan_deg'."),
     fmt: str = typer.Option(None, "--format", help="Force the catalog format: csv, toml, gtoc9, tle."),
+    tol: float = typer.Option(
+        None, "--tol", help="Exact method: certificate gap tolerance [m/s] (default max(0.5 m/s, 0.5 %))."
+    ),
     json_out: Path = typer.Option(None, "--json", help="Write the result as JSON here."),  # noqa: B008
     plot: Path = typer.Option(None, "--plot", help="Write the figures (RAAN, drift altitudes, cost) to this PNG."),  # noqa: B008
 ) -> None:
@@ -64,7 +67,9 @@ def plan_cmd(
     camp = DebrisCampaign(catalog=cat, n_select=select, duration=duration * DAY, j2=j2v,
                           a_min=R_EQ_EARTH + alt_min * 1e3, a_max=R_EQ_EARTH + alt_max * 1e3,
                           t_deorb=t_deorb * DAY, dv_deorb=dv_deorb, start=start_node)
-    res = plan(camp, method=method)
+    if tol is not None and method != "exact":
+        raise InvalidInputError("--tol", tol, "no value unless --method exact (the only method that certifies)")
+    res = plan(camp, method=method, **({"tol": tol} if tol is not None else {}))
     con = Console()
     if not res.success:
         con.print(f"[red]{res.message}[/red]")

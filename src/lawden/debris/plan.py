@@ -34,6 +34,9 @@ class DebrisPlan(Result):
         ``total_dv_mps - gap_mps`` with the gap below its tolerance.
     lower_bound_mps, gap_mps : float
         Proven lower bound [m/s] and gap (exact method; ``nan`` otherwise).
+    certificate_tol_mps : float
+        The gap tolerance [m/s] the certificate was judged against (exact method; default
+        ``max(0.5 m/s, 0.5 % of the total)``; ``nan`` otherwise).
     legs : list of dict
         Per leg: ``from``, ``to``, ``drift_sma_km``, ``drift_alt_km``, ``drift_inc_deg``,
         ``raan_change_deg``, ``dv_mps``, ``duration_days``, ``depart_day``, ``arrive_day``.
@@ -52,6 +55,7 @@ class DebrisPlan(Result):
     certified_optimal: bool = False
     lower_bound_mps: float = math.nan
     gap_mps: float = math.nan
+    certificate_tol_mps: float = math.nan
     legs: list[dict[str, Any]] = field(default_factory=list)
     iterations: list[dict[str, Any]] = field(default_factory=list)
     initial: dict[str, Any] = field(default_factory=dict)
@@ -67,7 +71,8 @@ class DebrisPlan(Result):
             ("certified optimal", str(self.certified_optimal)),
         ]
         if math.isfinite(self.gap_mps):
-            rows.append(("lower bound / gap", f"{self.lower_bound_mps:.2f} m/s / {self.gap_mps:.2f} m/s"))
+            rows.append(("lower bound / gap", f"{self.lower_bound_mps:.2f} m/s / {self.gap_mps:.2f} m/s"
+                         f" (tolerance {self.certificate_tol_mps:.2f} m/s)"))
         rows.append(("time", f"{self.time_s:.2f} s"))
         return rows
 
@@ -155,6 +160,7 @@ def plan(campaign: DebrisCampaign, method: str = "exact", **options) -> DebrisPl
         history=iters, method=method, path=[_node_id(campaign, k) for k in path],
         total_dv_mps=float(raw["total"]), total_duration_days=total_T / DAY, certified_optimal=certified,
         lower_bound_mps=float(raw.get("lower_bound", math.nan)), gap_mps=float(raw.get("gap", math.nan)),
+        certificate_tol_mps=float(raw.get("tol", math.nan)),
         legs=legs, iterations=iters, initial=initial, time_s=float(raw.get("time", math.nan)),
     )
 
