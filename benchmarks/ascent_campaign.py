@@ -162,12 +162,14 @@ def run(cases: int, seed: int, direct_fraction: float = 0.1, apogee_frac: float 
         try:
             p = make_problem(c, policy)
             row["problem_final_time_s"] = float(p.final_time) if p.final_time != "optimal" else float("nan")
+            t_solve = time.perf_counter()
             res = solve(p, diagnostics=False)
             if (fallback and not res.success and p.final_time != "optimal"
                     and "final-coast" not in res.continuations):
                 fb = final_coast_fallback(p, diagnostics=False, failed=res)
                 if fb is not None and fb.success:
                     res = fb
+            row["solve_time_s"] = time.perf_counter() - t_solve  # the solver path only (solve + fallback)
             row["solved"] = bool(res.success)
             row["route"] = res.route
             row["final_coast"] = "final-coast" in res.continuations
@@ -184,15 +186,17 @@ def run(cases: int, seed: int, direct_fraction: float = 0.1, apogee_frac: float 
         except Exception as exc:  # a crash is a failure with its reason, never a silent skip
             row["reason"] = f"exception {type(exc).__name__}: {exc}"
             logging.debug(traceback.format_exc())
-        row["time_s"] = time.perf_counter() - t
+        row["time_s"] = time.perf_counter() - t  # case set-up, solve, checks (and the direct check)
+        row.setdefault("solve_time_s", row["time_s"])
         rows.append(row)
-    times = [r["time_s"] for r in rows]
+    times = [r["solve_time_s"] for r in rows]
     good = [r for r in rows if r["solved"] and r["verified"]]
     false_success = [r for r in rows if r["solved"] and not r["verified"]]
     return {"rows": rows, "cases": cases, "seed": seed, "solved_and_verified": len(good),
             "rate": len(good) / max(cases, 1), "false_success": len(false_success),
             "median_time_s": statistics.median(times) if times else float("nan"),
-            "worst_time_s": max(times) if times else float("nan")}
+            "worst_time_s": max(times) if times else float("nan"),
+            "worst_case": max(rows, key=lambda r: r["solve_time_s"])["index"] if rows else None}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -215,8 +219,14 @@ def main(argv: list[str] | None = None) -> int:
           f"{time.perf_counter() - t0:.1f} s")
     print(f"  solved and verified: {out['solved_and_verified']} / {out['cases']} = {100 * out['rate']:.1f} %")
     print(f"  false successes (returned successful, fail the independent check): {out['false_success']}")
-    print(f"  wall time per case: median {out['median_time_s']:.2f} s, worst {out['worst_time_s']:.2f} s")
+    print(f"  solver wall time per case (solve + fallback): median {out['median_time_s']:.2f} s, worst "
+          f"{out['worst_time_s']:.2f} s (case {out['worst_case']})")
     dchecks = [r for r in out["rows"] if "direct" in r]
+    if dchecks:
+        dd = [abs(r["direct"]["difference_kg"]) for r in dchecks if r["direct"]["direct_success"]]
+        print(f"  direct checks: {len(dd)} / {len(dchecks)} solved by collocation, "
+              f"{sum(1 for x in dd if x <= 0.01)} agree to 0.01 kg"
+              + (f" (max |difference| {max(dd):.2e} kg)" if dd else ""))
     for r in dchecks:
         d = r["direct"]
         print(f"  direct check case {r['index']}: indirect {d['indirect_mass_kg']:.2f} kg, direct "

@@ -121,20 +121,24 @@ def main():
     t_compile_loose = time.perf_counter() - t
     loose4 = Flow(m, tol=1e-12, stm=("lam_r", "lam_v", "lam_gamma", "lam_m"), stm_tol=1e-6)
     loose4.compile()
+    t = time.perf_counter()  # opt-in: non-compact variational integrator (slow cold compile, disk-cached)
+    loose4nc = Flow(m, tol=1e-12, stm=("lam_r", "lam_v", "lam_gamma", "lam_m"), stm_tol=1e-6, compact_mode=False)
+    loose4nc.compile()
+    t_compile_nc = time.perf_counter() - t
 
     r = plain(0.0, z0, tf, p)
     rs = stm(0.0, z0, tf, p)
     assert r.structure == "101" and np.allclose(r.zf, rs.zf, rtol=1e-10, atol=1e-12)
     stm_err = {}
-    for key, f in (("costate", red), ("lam4", red4), ("loose", loose), ("loose4", loose4)):
+    for key, f in (("costate", red), ("lam4", red4), ("loose", loose), ("loose4", loose4), ("nc", loose4nc)):
         rr = f(0.0, z0, tf, p)  # the reduced STMs are the full one's columns
         cols = list(f.stm_columns)
         stm_err[key] = np.abs(rr.stm[:, cols] - rs.stm[:, cols]).max() / np.abs(rs.stm[:, cols]).max()
         assert stm_err[key] < 1e-6
     dt_plain = timeit(lambda: plain(0.0, z0, tf, p))
     dt_stm = timeit(lambda: stm(0.0, z0, tf, p))
-    cpu = cpu_cost({"plain": plain, "full": stm, "costate": red, "lam4": red4, "loose": loose, "loose4": loose4},
-                   (0.0, z0, tf, p))
+    cpu = cpu_cost({"plain": plain, "full": stm, "costate": red, "lam4": red4, "loose": loose, "loose4": loose4,
+                    "nc": loose4nc}, (0.0, z0, tf, p))
     dt_peer = timeit(lambda: dop853_flow(m, z0, tf, p), min_time=2.0, min_n=3)
     z_peer = dop853_flow(m, z0, tf, p)
 
@@ -148,7 +152,7 @@ def main():
     print(f"compile total                          : {t_compile_plain + t_compile_stm:7.3f} s   (target <= 3 s)"
           + ("  [cold: disk cache off]" if "--cold" in sys.argv else "  [heyoka disk cache on]"))
     print(f"compile: stm='costate' / 4 unknowns / stm_tol=1e-9 : {t_compile_red:.3f} / {t_compile_red4:.3f} / "
-          f"{t_compile_loose:.3f} s")
+          f"{t_compile_loose:.3f} s; non-compact 4 unknowns at 1e-6 (opt-in): {t_compile_nc:.1f} s")
     print(f"plain flow (warm, wall clock)          : {dt_plain * 1e6:9.1f} us -> {1 / dt_plain:8.0f} flows/s (target >= 1000)")
     print(f"flow with full STM (wall clock)        : {dt_stm * 1e6:9.1f} us -> ratio {dt_stm / dt_plain:5.2f} x plain")
     c0 = cpu["plain"]
@@ -156,7 +160,7 @@ def main():
     stm_err["full"] = 0.0
     for key, label in (("full", "full STM 10x13 (stm=True)"), ("costate", 'stm="costate" (10x5)'),
                        ("lam4", "4 shooting unknowns (10x4)"), ("loose", 'stm="costate", stm_tol=1e-9'),
-                       ("loose4", "4 unknowns, stm_tol=1e-6")):
+                       ("loose4", "4 unknowns, stm_tol=1e-6"), ("nc", "same, compact_mode=False")):
         print(f"CPU time, {label:29s}: {cpu[key] * 1e6:9.1f} us -> ratio {cpu[key] / c0:5.2f} x plain (target <= 3)"
               f"  STM rel. diff {stm_err[key]:.1e}")
     print(f"peer scipy DOP853 + event on S         : {dt_peer * 1e6:9.1f} us -> lawden plain is {dt_peer / dt_plain:6.1f} x faster")

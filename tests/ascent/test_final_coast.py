@@ -145,3 +145,17 @@ def test_invalid_and_not_applicable():
     ell = UpperStageProblem(vehicle=case5().vehicle, ignition=case5().ignition,
                             target=Target.perigee_apogee(1322.7e3, 2000e3), final_time=TF_CASE5)
     assert final_coast_fallback(ell) is None  # a coast leaves the perigee of an elliptic target
+
+
+def test_polar_angle_limit_applies_to_the_appended_coast(fallback, free):
+    """The coast advances the polar angle: a limit between t_f*'s and t_f's angle makes it infeasible."""
+    from lawden.ascent.problem import Limits
+
+    mid = 0.5 * (free.final_polar_angle_deg + fallback.final_polar_angle_deg)
+    p = case5()
+    p = UpperStageProblem(vehicle=p.vehicle, ignition=p.ignition, target=p.target, final_time=TF_CASE5,
+                          limits=Limits(max_polar_angle=math.radians(mid)))
+    fb = final_coast_fallback(p)
+    assert fb is not None and not fb.success
+    assert fb.status == Status.INFEASIBLE
+    assert fb.verification["ok"]  # verified, but beyond the limit

@@ -341,3 +341,23 @@ def test_reduced_stm_with_imposed_structure(sso, sso_flow):
     red = Flow(polar_model(), tol=1e-12, stm="costate").with_structure(0.0, z0, ts, sso.tf, sso.params, 1.0)
     assert red.structure_imposed and red.dzf_dts is None and full.dzf_dts.shape == (10, 2)
     assert np.abs(red.stm[:, 5:] - full.stm[:, 5:]).max() < 1e-9 * np.abs(full.stm[:, 5:]).max()
+
+
+def test_stm_tol_falls_back_to_tol_when_the_loose_flow_disagrees(sso, sso_flow_stm, monkeypatch):
+    """If the STM integration at stm_tol finds another switching time than the flow at tol, the
+    STM is redone at tol (flagged) instead of pairing a Jacobian with another trajectory."""
+    z0 = sso.z0(_y_ref())
+    loose = Flow(polar_model(), tol=1e-12, stm="costate", stm_tol=1e-9)
+    orig = Flow._propagate
+
+    def shifted(self, var, tol, *args, **kw):
+        r = orig(self, var, tol, *args, **kw)
+        if var and tol == 1e-9:
+            r.switch_times = r.switch_times + 1e-3  # a disagreement far above sqrt(stm_tol)
+        return r
+
+    monkeypatch.setattr(Flow, "_propagate", shifted)
+    r = loose(0.0, z0, sso.tf, sso.params)
+    full = sso_flow_stm(0.0, z0, sso.tf, sso.params)
+    assert r.success and r.extra.get("stm_fallback") is True
+    assert np.abs(r.stm[:, 5:] - full.stm[:, 5:]).max() < 1e-12 * np.abs(full.stm[:, 5:]).max()

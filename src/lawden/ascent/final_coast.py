@@ -150,14 +150,16 @@ def verify_final_coast(sol: ShootingSolution, problem: UpperStageProblem, t_join
     return VerificationReport(ok, rep.kind, checks, msg)
 
 
-def final_coast_fallback(problem: UpperStageProblem, *, tol: float = 1e-13, diagnostics: bool = True,
-                         failed: UpperStageResult | None = None) -> UpperStageResult | None:
+def final_coast_fallback(problem: UpperStageProblem, *, route: str = "auto", tol: float = 1e-13,
+                         diagnostics: bool = True, failed: UpperStageResult | None = None) -> UpperStageResult | None:
     """Fixed-t_f solve as the free-final-time optimum followed by a coast on the target orbit.
 
     Parameters
     ----------
     problem : UpperStageProblem
         With a fixed final time (a number, s) and a circular target.
+    route : {"auto", "impulsive", "flat-earth"}
+        Route of the free-final-time solve.
     tol : float
         Taylor integrator tolerance (passed to :func:`lawden.ascent.solve.solve`).
     diagnostics : bool
@@ -185,7 +187,7 @@ def final_coast_fallback(problem: UpperStageProblem, *, tol: float = 1e-13, diag
         return None
     t0 = time.perf_counter()
     tf_s = float(problem.final_time)
-    ro = solve(problem.with_final_time("optimal"), tol=tol, diagnostics=diagnostics)
+    ro = solve(problem.with_final_time("optimal"), route=route, tol=tol, diagnostics=diagnostics)
     if not ro.success or ro.solution is None or not ro.solution.free_tf:
         log.info("final-coast fallback: no verified free-final-time optimum (%s)", ro.message)
         return None

@@ -184,9 +184,9 @@ class Flow:
         self.compile_time = 0.0
 
     # -- integrators -----------------------------------------------------
-    def _integrator(self, var: bool, tol: float | None = None) -> Any:
+    def _integrator(self, var: bool, tol: float | None = None, compact: bool | None = None) -> Any:
         tol = self.tol if tol is None else tol
-        cm = self.compact_mode if self.compact_mode is not None else var
+        cm = compact if compact is not None else (self.compact_mode if self.compact_mode is not None else var)
         sel = (self.stm_columns, self.stm_params) if var else None
         key = (tol, sel, cm)
         cache = _CACHE.setdefault(self.model, {})
@@ -398,13 +398,15 @@ class Flow:
         if not same:
             log.debug("STM at stm_tol = %g disagrees with the flow at tol (structure %s vs %s): redone at tol",
                       self.stm_tol, rv.structure, res.structure)
-            rv = self._propagate(True, self.tol, t0, z0, tf, p, u, imposed)
+            # compact mode for this rare fallback: a non-compact variational integrator at tol
+            # would compile for minutes
+            rv = self._propagate(True, self.tol, t0, z0, tf, p, u, imposed, compact=True)
             res.extra["stm_fallback"] = True
         res.stm, res.dzf_dp, res.dzf_dt0, res.dzf_dts = rv.stm, rv.dzf_dp, rv.dzf_dt0, rv.dzf_dts
         return res
 
     def _propagate(self, var: bool, tol: float, t0: float, z0: np.ndarray, tf: float, p: np.ndarray, u: float,
-                   imposed: np.ndarray | None) -> FlowResult:
+                   imposed: np.ndarray | None, compact: bool | None = None) -> FlowResult:
         m = self.model
         n2 = self._n2
         f0 = self._f(z0, p, u if (m.bang_bang or m.clamped) else None)
@@ -415,7 +417,7 @@ class Flow:
                               success=False, structure_imposed=imposed is not None,
                               message=f"dynamics not finite at the initial state (d/dt of {', '.join(bad)} = "
                                       "nan or inf): invalid z0 or params for this model")
-        ta = self._integrator(var, tol)
+        ta = self._integrator(var, tol, compact)
         events = (m.bang_bang or m.clamped) and imposed is None
         # heyoka reports terminal event j as the outcome -1 - j; its other outcomes
         # (err_nf_state, step_limit, ...) are large negative codes, not switches.
@@ -600,10 +602,10 @@ def _stop_message(oc: Any, t: float, z: np.ndarray) -> str:
 
 def _stm_selection(model: Model, stm: Any) -> tuple[tuple[int, ...] | None, tuple[int, ...] | None]:
     """``(z columns, param indices)`` of an STM selection (``(None, None)``: no STM)."""
-    if stm is None or (isinstance(stm, (bool, np.bool_)) and not stm):
+    if stm is None or (isinstance(stm, (bool, np.bool_, int, np.integer)) and not stm):
         return None, None
     n2, npar = 2 * model.n, model.n_params
-    if isinstance(stm, (bool, np.bool_)):
+    if isinstance(stm, (bool, np.bool_, int, np.integer)):  # True (bool(stm) before the selections)
         return tuple(range(n2)), tuple(range(npar))
     items = (stm,) if isinstance(stm, str) else tuple(stm)
     z_index = {nm: i for i, nm in enumerate(model.state_names + model.costate_names)}
