@@ -28,7 +28,6 @@ from pathlib import Path
 from lawden.constants import DAY
 from lawden.study import SerialExecutor, run_study, study_from_table
 from lawden.study.catalog import transfer_table
-from lawden.study.runners import ascent_solver_available
 
 GTOC9 = str(Path(__file__).resolve().parents[1] / "examples/debris/gtoc9/debris_data.txt")
 
@@ -104,7 +103,7 @@ def main() -> None:
     n_thr = args.thrust_levels
     n_isp = max(args.cases // n_thr, 1)
     tmp = Path(tempfile.mkdtemp(prefix="lawden-bench-"))
-    if ascent_solver_available() and not args.impulsive:
+    if not args.impulsive:
         doc, what = ascent_doc(n_thr, n_isp), "upper stage (lawden.ascent.solve)"
     else:
         print("ascent solver not available (lawden.ascent.solve.solve does not exist yet):")

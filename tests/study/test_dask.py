@@ -10,7 +10,6 @@ from pathlib import Path
 import pytest
 
 from lawden.study import SerialExecutor, dask_executor, load_study, run_study
-from lawden.study.runners import ascent_solver_available
 
 from .upper_stage_check import check_upper_stage_rows
 
@@ -37,7 +36,6 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "study"
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(not ascent_solver_available(), reason="lawden.ascent.solve.solve does not exist yet")
 def test_upper_stage_thrust_isp_sweep_on_local_cluster(tmp_path):
     """Issue 8: 20-case thrust x Isp sweep on a LocalCluster, every row against the serial solve."""
     s = load_study(EXAMPLES / "sso_thrust_isp.toml")

@@ -4,10 +4,6 @@ from __future__ import annotations
 
 import pytest
 
-from lawden.study.runners import ascent_solver_available
-
-pytestmark = pytest.mark.skipif(not ascent_solver_available(), reason="lawden.ascent.solve.solve does not exist")
-
 
 def test_sweep_solve_is_verified_and_equal_to_the_full_solve():
     from lawden.ascent.problem import UpperStageProblem

@@ -12,7 +12,6 @@ from pathlib import Path
 import pytest
 
 from lawden.study import SerialExecutor, load_study, run_study
-from lawden.study.runners import ascent_solver_available
 
 from .upper_stage_check import check_upper_stage_rows
 
@@ -20,7 +19,6 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "study"
 
 
 @pytest.mark.reference
-@pytest.mark.skipif(not ascent_solver_available(), reason="lawden.ascent.solve.solve does not exist yet")
 def test_upper_stage_sweep_process_pool_equals_serial(tmp_path):
     s = load_study(EXAMPLES / "sso_thrust_isp.toml")
     ref = run_study(s, tmp_path / "serial.csv", SerialExecutor())
@@ -35,7 +33,6 @@ def test_upper_stage_sweep_process_pool_equals_serial(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(not ascent_solver_available(), reason="lawden.ascent.solve.solve does not exist yet")
 def test_warm_resolve_gives_the_cold_solution():
     """A case solved from its neighbour's shooting solution equals the same case solved from scratch."""
     import math

@@ -96,15 +96,6 @@ class ImpulsiveTransferRunner:
         return figures, warm_out
 
 
-def ascent_solver_available() -> bool:
-    """True when ``lawden.ascent.solve.solve`` can be imported."""
-    try:
-        from lawden.ascent.solve import solve  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
 @dataclass(frozen=True)
 class ChainState:
     """Warm state of the upper-stage runner: the last three solved cases of a chain.
@@ -300,5 +291,4 @@ def runner_for(application: str, **options: Any) -> CaseRunner:
     return RUNNERS[application](**options)
 
 
-__all__ = ["CaseRunner", "ImpulsiveTransferRunner", "UpperStageRunner", "ChainState", "RUNNERS", "runner_for",
-           "ascent_solver_available"]
+__all__ = ["CaseRunner", "ImpulsiveTransferRunner", "UpperStageRunner", "ChainState", "RUNNERS", "runner_for"]
