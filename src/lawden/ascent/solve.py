@@ -292,7 +292,7 @@ def solve(problem: UpperStageProblem, route: str = "auto", *, tol: float = 1e-13
         res.status = Status.CONTINUATION_STOPPED
         res.message = "no route converged: " + "; ".join(
             f"{h.get('stage')}: {h.get('message', h.get('success'))}" for h in res.history if "stage" in h)
-        return res
+        return _final_coast_or(res, problem, route, tol, diagnostics) if fixed else res
 
     start = None
     if not fixed and not sol.free_tf:
@@ -354,7 +354,19 @@ def solve(problem: UpperStageProblem, route: str = "auto", *, tol: float = 1e-13
         res.status = Status.INFEASIBLE
         res.message = (f"verified {rep.kind} but it violates the limits (min altitude {alt / 1e3:.1f} km, "
                        f"polar angle {phi:.1f} deg)")
+    if fixed and not res.success:
+        return _final_coast_or(res, problem, route, tol, diagnostics)
     return res
+
+
+def _final_coast_or(res: UpperStageResult, problem: UpperStageProblem, route: str, tol: float,
+                    diagnostics: bool) -> UpperStageResult:
+    """A fixed t_f beyond the free-final-time optimum t_f*: the optimum followed by a coast on the
+    target orbit (``lawden.ascent.final_coast``), verified; else the failed result unchanged."""
+    from lawden.ascent.final_coast import final_coast_fallback
+
+    fb = final_coast_fallback(problem, route=route, tol=tol, diagnostics=diagnostics, failed=res)
+    return fb if fb is not None and fb.success else res
 
 
 __all__ = ["solve", "ROUTES"]
