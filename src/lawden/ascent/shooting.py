@@ -138,6 +138,60 @@ class ShootingSolution:
         return np.concatenate([self.scaled.x0, self.p0])
 
 
+# -- residual / Jacobian assembly shared by the indirect shootings (2-D polar, element
+#    targets, 3-D, touch point): a rejected point, the admissible-unknowns test, d zf / d y,
+#    the Hamiltonian row and the switching rows ``S(ts_j) = 0``.
+
+
+def rejected(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Residual ``F = 1e3`` (m,) and Jacobian ``I`` (m, m) returned for an inadmissible point."""
+    return np.full(m, 1e3), np.eye(m)
+
+
+def inadmissible(y: np.ndarray, ts: np.ndarray, tf: float) -> bool:
+    """True if ``y`` is not finite, ``tf <= 0`` or ``ts`` is not increasing strictly inside (0, tf)."""
+    return bool(not np.all(np.isfinite(y)) or tf <= 0
+                or (ts.size and (np.any(np.diff(ts) <= 0) or ts[0] <= 0 or ts[-1] >= tf)))
+
+
+def final_sensitivity(res, n: int, k: int, m: int, free_tf: bool) -> np.ndarray:
+    """``d zf / d y`` (2n, m) for the unknowns ``y = (lam0 (n), ts (k)[, tf])``.
+
+    Costate columns of the state transition matrix, the switching-time columns
+    ``Phi(tf, ts)(f^- - f^+)`` and, for a free final time, ``dz/dtf = f`` (:class:`lawden.pmp.Flow`).
+    """
+    dz = np.zeros((2 * n, m))
+    dz[:, :n] = res.stm[:, n:]
+    dz[:, n:n + k] = res.dzf_dts
+    if free_tf:
+        dz[:, -1] = res.dzf_dtf
+    return dz
+
+
+def hamiltonian_row(model, z: np.ndarray, prm: np.ndarray, u: float, dz: np.ndarray, n: int) -> tuple[float, np.ndarray]:
+    """``H(z, u)`` and its derivative ``(-dlam/dt, dx/dt) . dz`` along ``dz = d z / d y`` (m,)."""
+    f = model.rhs_fn(z, prm, u)
+    return float(model.hamiltonian_fn(z, prm, u)[0]), np.concatenate([-f[n:], f[:n]]) @ dz
+
+
+def switching_rows(sh, z0: np.ndarray, ts: np.ndarray, prm: np.ndarray, n: int, F: np.ndarray, J: np.ndarray,
+                   row: int) -> None:
+    """Fill ``F[row + j] = S(ts_j)`` and its exact Jacobian row for each of the ``sh.k`` switches.
+
+    ``sh`` is a shooting object with ``flow`` (STM flow), ``model``, ``u0``, ``k`` and the
+    counter ``nflows`` (one flow per switch, from 0 to ``ts_j`` with the earlier switches).
+    """
+    for j in range(sh.k):
+        pr = sh.flow.with_structure(0.0, z0, ts[:j], ts[j], prm, sh.u0)
+        sh.nflows += 1
+        S, dS, _ = sh.model.switching_grad_fn(pr.zf, prm)
+        F[row + j] = S
+        J[row + j, :n] = dS @ pr.stm[:, n:]
+        if j:
+            J[row + j, n:n + j] = dS @ pr.dzf_dts
+        J[row + j, n + j] = dS @ pr.dzf_dtf
+
+
 class PolarShooting:
     """Shooting function of the structure ``u0, ts, tf`` for one problem and thrust level.
 
@@ -182,22 +236,18 @@ class PolarShooting:
         y = np.asarray(y, float)
         p0, ts, tf = self.split(y)
         m = N + self.k + (1 if self.free_tf else 0)
-        if ts.size and (np.any(np.diff(ts) <= 0) or ts[0] <= 0 or ts[-1] >= tf) or tf <= 0 or not np.all(np.isfinite(y)):
-            return np.full(m, 1e3), np.eye(m)
+        if inadmissible(y, ts, tf):
+            return rejected(m)
         z0 = np.concatenate([self.s.x0, p0])
         prm = self.s.params
         res = self.flow.with_structure(0.0, z0, ts, tf, prm, self.u0)
         self.nflows += 1
         if not res.success:
-            return np.full(m, 1e3), np.eye(m)
+            return rejected(m)
         zf = res.zf
         F = np.zeros(m)
         J = np.zeros((m, m))
-        dz = np.zeros((2 * N, m))  # d zf / d y
-        dz[:, :N] = res.stm[:, N:]
-        dz[:, N : N + self.k] = res.dzf_dts
-        if self.free_tf:
-            dz[:, -1] = res.dzf_dtf
+        dz = final_sensitivity(res, N, self.k, m, self.free_tf)  # d zf / d y
         # injection at perigee (eq. 72) and transversality / normalization
         rows = [0, 2, 3, N + 1, N + 4]
         F[0] = zf[0] - self.s.target[0]
@@ -207,24 +257,9 @@ class PolarShooting:
         F[4] = zf[N + 4] - 1.0
         J[:5] = dz[rows]
         # S(ts_j) = 0: flow up to each switch
-        for j in range(self.k):
-            if j == 0:
-                pr = self.flow.with_structure(0.0, z0, [], ts[0], prm, self.u0)
-            else:
-                pr = self.flow.with_structure(0.0, z0, ts[:j], ts[j], prm, self.u0)
-            self.nflows += 1
-            S, dS, _ = self.model.switching_grad_fn(pr.zf, prm)
-            F[5 + j] = S
-            J[5 + j, :N] = dS @ pr.stm[:, N:]
-            if j:
-                J[5 + j, N : N + j] = dS @ pr.dzf_dts
-            J[5 + j, N + j] = dS @ pr.dzf_dtf
+        switching_rows(self, z0, ts, prm, N, F, J, 5)
         if self.free_tf:
-            u_last = res.arcs[-1].u
-            f = self.model.rhs_fn(zf, prm, u_last)
-            gradH = np.concatenate([-f[N:], f[:N]])
-            F[-1] = float(self.model.hamiltonian_fn(zf, prm, u_last)[0])
-            J[-1] = gradH @ dz
+            F[-1], J[-1] = hamiltonian_row(self.model, zf, prm, res.arcs[-1].u, dz, N)
         return F, J
 
     def final_state(self, y: np.ndarray):
@@ -320,4 +355,5 @@ def resolve(sol: ShootingSolution, problem, thrust: float | None = None, final_t
 
 
 __all__ = ["polar_model", "polar_flow", "Scaled", "Structure", "ShootingSolution", "PolarShooting",
-           "solve_structure", "resolve", "check_jacobian"]
+           "solve_structure", "resolve", "check_jacobian", "rejected", "inadmissible", "final_sensitivity",
+           "hamiltonian_row", "switching_rows"]

@@ -37,8 +37,8 @@ import numpy as np
 from lawden.constants import DAY, G0_STANDARD
 from lawden.errors import CaseFileError
 from lawden.io.case import Fields, load_toml
-from lawden.lowthrust.elements.mee import mee_to_cartesian
 from lawden.lowthrust.problem import LowThrustProblem, Target
+from lawden.orbits.elements import mee_to_cartesian
 
 __all__ = ["LowThrustCase", "load_case"]
 
@@ -70,7 +70,7 @@ def _rv(f: Fields, mu: float):
     mee = _vec(f, "mee", 6)
     if mee is None:
         raise CaseFileError(f.source, f.prefix, None, "r_km/v_km_s (or r_m/v_m_s) or mee = [p_m, f, g, h, k, L]")
-    r, v = mee_to_cartesian(mee, mu)
+    r, v = mee_to_cartesian(*mee, mu)
     return tuple(r), tuple(v)
 
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from lawden.constants import DAY, G0_STANDARD, HOUR
 from lawden.errors import InvalidInputError, check_positive
-from lawden.lowthrust.elements.mee import cartesian_to_mee, mee_to_cartesian
+from lawden.orbits.elements import cartesian_to_mee, mee_to_cartesian
 from lawden.scaling import Scaling
 
 __all__ = ["Target", "LowThrustProblem", "earth_mars", "gto_geo", "AU", "MU_SUN_TAHERI"]
@@ -124,7 +124,7 @@ class LowThrustProblem:
         return replace(self, tof=tof)
 
     def initial_mee(self) -> np.ndarray:
-        return cartesian_to_mee(self.r0, self.v0, self.mu)
+        return np.array(cartesian_to_mee(self.r0, self.v0, self.mu))
 
 
 def earth_mars(tof_days: float = 348.795, day: float = DAY, g0: float = G0_STANDARD) -> LowThrustProblem:
@@ -162,7 +162,7 @@ def gto_geo(T_max: float = 60.0) -> LowThrustProblem:
     """
     mu = 5165.8620912 * _MM**3 / HOUR**2
     v_e = (1.0 / 1.42e-2) * _MM / HOUR
-    r0, v0 = mee_to_cartesian([11.625 * _MM, 0.75, 0.0, 0.0612, 0.0, math.pi], mu)
+    r0, v0 = mee_to_cartesian(11.625 * _MM, 0.75, 0.0, 0.0612, 0.0, math.pi, mu)
     return LowThrustProblem(
         mu=mu,
         T_max=float(T_max),

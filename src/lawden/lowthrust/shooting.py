@@ -22,11 +22,11 @@ from scipy.optimize import root
 
 from lawden.errors import InvalidInputError
 from lawden.lowthrust import elements as _el
-from lawden.lowthrust._engine import Flow
 from lawden.lowthrust._smoothflow import SmoothFlow
 from lawden.lowthrust.perturbations import J2
 from lawden.lowthrust.problem import LowThrustProblem
 from lawden.lowthrust.system import CFunc, PMPSystem, engine_model
+from lawden.pmp import Flow
 
 __all__ = ["Transcription", "newton", "fd_jacobian"]
 

@@ -21,7 +21,7 @@ import numpy as np
 
 Expr = hy.expression
 
-__all__ = ["ElementSet", "rtn_basis", "cross", "dot", "norm"]
+__all__ = ["ElementSet", "rtn_basis", "cross", "dot", "norm", "numeric_pair"]
 
 
 def cross(a: Sequence[Expr], b: Sequence[Expr]) -> list[Expr]:
@@ -37,6 +37,26 @@ def dot(a: Sequence[Expr], b: Sequence[Expr]) -> Expr:
 def norm(a: Sequence[Expr]) -> Expr:
     """Symbolic Euclidean norm."""
     return hy.sqrt(dot(a, a))
+
+
+def numeric_pair(
+    to_cart: Callable[..., tuple], from_cart: Callable[..., tuple]
+) -> tuple[Callable[..., tuple[np.ndarray, np.ndarray]], Callable[..., np.ndarray]]:
+    """Adapt a :mod:`lawden.orbits.elements` pair to the ``ElementSet`` vector signatures.
+
+    ``to_cart(*s, mu) -> (r, v)`` and ``from_cart(r, v, mu) -> tuple of n elements`` become
+    ``to_cartesian(s (n,), mu) -> (r (3,), v (3,))`` and
+    ``from_cartesian(r (3,), v (3,), mu) -> s (n,)``.
+    """
+
+    def to_cartesian(s, mu):
+        r, v = to_cart(*(float(x) for x in s), float(mu))
+        return np.asarray(r, dtype=float), np.asarray(v, dtype=float)
+
+    def from_cartesian(r, v, mu):
+        return np.array(from_cart(np.asarray(r, float), np.asarray(v, float), float(mu)), dtype=float)
+
+    return to_cartesian, from_cartesian
 
 
 def rtn_basis(r: Sequence[Expr], v: Sequence[Expr]) -> list[list[Expr]]:

@@ -12,11 +12,11 @@ see :func:`lawden.lowthrust.elements.derived_control`.
 from __future__ import annotations
 
 import heyoka as hy
-import numpy as np
 
-from lawden.lowthrust.elements.base import ElementSet, cross, dot, norm, rtn_basis
+from lawden.lowthrust.elements.base import ElementSet, cross, dot, norm, numeric_pair, rtn_basis
+from lawden.orbits import elements as oe
 
-__all__ = ["EQUINOCTIAL", "equinoctial_to_cartesian", "cartesian_to_equinoctial", "derived_control"]
+__all__ = ["EQUINOCTIAL", "derived_control"]
 
 
 def _frame(p, q):
@@ -47,25 +47,6 @@ def _rv(s, mu):
     return _rv_from_F(a, h, k, p, q, F, mu, hy.cos, hy.sin, hy.sqrt)
 
 
-def _kepF_num(h, k, lam):
-    F = lam
-    for _ in range(50):
-        g = F + h * np.cos(F) - k * np.sin(F) - lam
-        dF = -g / (1.0 - h * np.sin(F) - k * np.cos(F))
-        F += dF
-        if abs(dF) < 1e-15:
-            break
-    return F
-
-
-def equinoctial_to_cartesian(s, mu):
-    """(a [m], h, k, p, q, lam [rad]) -> (r (3,), v (3,))."""
-    a, h, k, p, q, lam = (float(x) for x in s)
-    F = _kepF_num(h, k, lam)
-    r, v = _rv_from_F(a, h, k, p, q, F, float(mu), np.cos, np.sin, np.sqrt)
-    return np.array(r), np.array(v)
-
-
 def _elements_of_rv(r, v, mu, cos, sin, sqrt, atan2, crossf, dotf, normf):
     rn = normf(r)
     a = 1.0 / (2.0 / rn - dotf(v, v) / mu)
@@ -90,15 +71,9 @@ def _elements_of_rv(r, v, mu, cos, sin, sqrt, atan2, crossf, dotf, normf):
     return [a, h, k, p, q, lam]
 
 
-def cartesian_to_equinoctial(r, v, mu):
-    """(r (3,), v (3,)) -> (a, h, k, p, q, lam)."""
-    r = np.asarray(r, float)
-    v = np.asarray(v, float)
-    return np.array(
-        _elements_of_rv(
-            r, v, float(mu), np.cos, np.sin, np.sqrt, np.arctan2, np.cross, np.dot, np.linalg.norm
-        )
-    )
+# Numeric conversions: lawden.orbits.elements (lam in [0, 2 pi)); the symbolic maps above
+# stay here because B is derived from them.
+_to_cartesian, _from_cartesian = numeric_pair(oe.equinoctial_to_cartesian, oe.cartesian_to_equinoctial)
 
 
 def derived_control(elements_of_rv, position_velocity, frame="rtn"):
@@ -146,8 +121,8 @@ EQUINOCTIAL = ElementSet(
     drift=_drift,
     control=derived_control(_sym_elements, _rv),
     position_velocity=_rv,
-    to_cartesian=equinoctial_to_cartesian,
-    from_cartesian=cartesian_to_equinoctial,
+    to_cartesian=_to_cartesian,
+    from_cartesian=_from_cartesian,
     angle=5,
     angles=(5,),
 )

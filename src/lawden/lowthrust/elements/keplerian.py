@@ -7,11 +7,11 @@ fast variable.  Singular for ecc = 0 and inc = 0 (use MEE there).
 from __future__ import annotations
 
 import heyoka as hy
-import numpy as np
 
-from lawden.lowthrust.elements.base import ElementSet
+from lawden.lowthrust.elements.base import ElementSet, numeric_pair
+from lawden.orbits import elements as oe
 
-__all__ = ["KEPLERIAN", "keplerian_to_cartesian", "cartesian_to_keplerian"]
+__all__ = ["KEPLERIAN"]
 
 
 def _common(s, mu, cos, sin, sqrt):
@@ -44,14 +44,14 @@ def _control(s, mu):
     ]
 
 
-def _rv_generic(s, mu, cos, sin, sqrt):
-    a, e, i, raan, argp, nu, p, h, r = _common(s, mu, cos, sin, sqrt)
-    cO, sO, ci, si = cos(raan), sin(raan), cos(i), sin(i)
+def _rv(s, mu):
+    a, e, i, raan, argp, nu, p, h, r = _common(s, mu, hy.cos, hy.sin, hy.sqrt)
+    cO, sO, ci, si = hy.cos(raan), hy.sin(raan), hy.cos(i), hy.sin(i)
     u = argp + nu
-    cu, su = cos(u), sin(u)
+    cu, su = hy.cos(u), hy.sin(u)
     rv = [r * (cO * cu - sO * su * ci), r * (sO * cu + cO * su * ci), r * su * si]
-    c = sqrt(mu / p)
-    ce, se = e * cos(argp), e * sin(argp)
+    c = hy.sqrt(mu / p)
+    ce, se = e * hy.cos(argp), e * hy.sin(argp)
     vv = [
         -c * (cO * (su + se) + sO * (cu + ce) * ci),
         -c * (sO * (su + se) - cO * (cu + ce) * ci),
@@ -60,35 +60,8 @@ def _rv_generic(s, mu, cos, sin, sqrt):
     return rv, vv
 
 
-def _rv(s, mu):
-    return _rv_generic(s, mu, hy.cos, hy.sin, hy.sqrt)
-
-
-def keplerian_to_cartesian(s, mu):
-    """(a [m], ecc, inc, raan, argp, nu [rad]) -> (r (3,), v (3,))."""
-    r, v = _rv_generic([float(x) for x in s], float(mu), np.cos, np.sin, np.sqrt)
-    return np.array(r), np.array(v)
-
-
-def cartesian_to_keplerian(r, v, mu):
-    """(r (3,), v (3,)) -> (a, ecc, inc, raan, argp, nu); elliptic, non-circular, non-equatorial."""
-    r = np.asarray(r, float)
-    v = np.asarray(v, float)
-    rn = np.linalg.norm(r)
-    hv = np.cross(r, v)
-    hn = np.linalg.norm(hv)
-    a = 1.0 / (2.0 / rn - v @ v / mu)
-    ev = np.cross(v, hv) / mu - r / rn
-    e = np.linalg.norm(ev)
-    inc = np.arccos(np.clip(hv[2] / hn, -1.0, 1.0))
-    nv = np.array([-hv[1], hv[0], 0.0])
-    nn = np.linalg.norm(nv)
-    raan = np.arctan2(nv[1], nv[0])
-    argp = np.arctan2((np.cross(nv, ev) @ hv) / hn, nv @ ev)
-    nu = np.arctan2((np.cross(ev, r) @ hv) / hn, ev @ r)
-    del nn
-    return np.array([a, e, inc, raan, argp, nu])
-
+# Numeric conversions: lawden.orbits.elements (angles in [0, 2 pi)).
+_to_cartesian, _from_cartesian = numeric_pair(oe.keplerian_to_cartesian, oe.cartesian_to_keplerian)
 
 KEPLERIAN = ElementSet(
     name="keplerian",
@@ -97,8 +70,8 @@ KEPLERIAN = ElementSet(
     drift=_drift,
     control=_control,
     position_velocity=_rv,
-    to_cartesian=keplerian_to_cartesian,
-    from_cartesian=cartesian_to_keplerian,
+    to_cartesian=_to_cartesian,
+    from_cartesian=_from_cartesian,
     angle=5,
     angles=(3, 4, 5),
 )
