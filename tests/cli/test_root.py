@@ -31,3 +31,12 @@ def test_console_script_is_installed():
         [sys.executable, "-m", "lawden", "--version"], capture_output=True, text=True, check=True
     )
     assert __version__ in out.stdout
+
+
+def test_output_folders_are_created(tmp_path):
+    """``--json out/x.json`` on a fresh checkout: the CLI creates ``out/`` (README's first command)."""
+    from lawden.io.output import prepare_output
+
+    p = prepare_output(tmp_path / "out" / "deeper" / "x.json")
+    assert p.parent.is_dir()
+    assert prepare_output(None) is None

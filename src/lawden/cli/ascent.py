@@ -10,6 +10,8 @@ from typing import Annotated
 
 import typer
 
+from lawden.io.output import prepare_output
+
 app = typer.Typer(no_args_is_help=True)
 
 
@@ -130,6 +132,7 @@ def solve_cmd(
             txt = ", ".join(f"{n}={v:.6g}" if isinstance(v, float) else f"{n}={v}" for n, v in a.items()
                             if n not in ("verification", "switch_times_s"))
             console.print(f"[dim]{k}: {txt}[/dim]")
+    json_out, plot = prepare_output(json_out), prepare_output(plot)
     if json_out is not None:
         json_out.write_text(res.to_json())
         console.print(f"JSON written to {json_out}")

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import typer
 
+from lawden.io.output import prepare_output
+
 app = typer.Typer(no_args_is_help=True)
 
 
@@ -97,6 +99,7 @@ def plan_cmd(
     cert = "yes" if res.certified_optimal else "no"
     extra = f", lower bound {res.lower_bound_mps:.2f} m/s, gap {res.gap_mps:.2f} m/s" if res.method == "exact" else ""
     con.print(f"certified optimal: {cert}{extra}; time {res.time_s:.2f} s")
+    json_out, plot = prepare_output(json_out), prepare_output(plot)
     if json_out is not None:
         json_out.write_text(res.to_json())
     if plot is not None:

@@ -7,6 +7,8 @@ from typing import Annotated
 
 import typer
 
+from lawden.io.output import prepare_output
+
 app = typer.Typer(no_args_is_help=True)
 
 
@@ -30,6 +32,7 @@ def solve_cmd(
         raise InvalidInputError("--objective", obj, "time, energy or fuel")
     res, tr = solve_case(c, obj, els)
     typer.echo(res.summary())
+    json_out, plot = prepare_output(json_out), prepare_output(plot)
     if json_out is not None:
         json_out.write_text(res.to_json())
     if plot is not None and res.success:

@@ -12,6 +12,8 @@ from typing import Annotated
 
 import typer
 
+from lawden.io.output import prepare_output
+
 
 def sweep(
     study_file: Annotated[Path, typer.Argument(help="Study TOML file ([study], [base], [[parameter]]); "
@@ -57,7 +59,7 @@ def sweep(
         _table(study_file, out, objects, date, workers, scheduler, local_cluster, serial)
         return
     study = load_study(study_file)
-    out = out or Path(f"{study.name}.csv")
+    out = prepare_output(out or Path(f"{study.name}.csv"))
     with contextlib.ExitStack() as stack:
         if scheduler is not None or local_cluster is not None:
             try:
@@ -97,6 +99,7 @@ def sweep(
         res = run_study(study, out, executor, warm_start=not cold, retry_failed=retry_failed, on_row=on_row)
     typer.echo(res.summary())
     if plot is not None:
+        plot = prepare_output(plot)
         from lawden.plotting.study import plot_study
 
         names = [p.name for p in study.parameters]
@@ -120,7 +123,7 @@ def _table(catalog: Path, out: Path | None, objects: int | None, dates_days: lis
     if objects is not None:
         objs = objs[:objects]
     dates = [d * DAY for d in (dates_days or [0.0])]
-    out = out or catalog.with_name(catalog.stem + "-table.csv")
+    out = prepare_output(out or catalog.with_name(catalog.stem + "-table.csv"))
     with contextlib.ExitStack() as stack:
         if scheduler is not None or local_cluster is not None:
             try:
