@@ -57,8 +57,8 @@ ARC_MIN_DURATION = 1e-3
 #: After ``refine``, arcs shorter than this [s] are removed and the problem re-solved.
 ARC_PRUNE_S = 0.1
 
-_IPOPT_SUCCESS = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
-_IPOPT_TO_STATUS = {
+IPOPT_SUCCESS = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
+IPOPT_TO_STATUS = {
     "Solve_Succeeded": Status.CONVERGED,
     "Solved_To_Acceptable_Level": Status.CONVERGED,
     "Maximum_Iterations_Exceeded": Status.MAX_ITERATIONS,
@@ -214,7 +214,7 @@ def _dynamics_numpy(x: np.ndarray, a_v: float, a_g: float, eta: float, T_n: floa
     )
 
 
-def _hs_defects(X, Xc, F, Fc, h):
+def hs_defects(X, Xc, F, Fc, h):
     """Hermite-Simpson separated defects (Betts 2010 eq. 4.103-4.104), columns = intervals."""
     d_mid = Xc - 0.5 * (X[:, :-1] + X[:, 1:]) - h / 8.0 * (F[:, :-1] - F[:, 1:])
     d_simpson = X[:, 1:] - X[:, :-1] - h / 6.0 * (F[:, :-1] + 4.0 * Fc + F[:, 1:])
@@ -224,7 +224,7 @@ def _hs_defects(X, Xc, F, Fc, h):
 # ---------------------------------------------------------------------------
 # input checks
 # ---------------------------------------------------------------------------
-def _structure_iv(structure: Sequence[str] | None) -> tuple[str, ...] | None:
+def structure_iv(structure: Sequence[str] | None) -> tuple[str, ...] | None:
     if structure is None:
         return None
     s = tuple(structure)
@@ -321,14 +321,14 @@ def solve_direct(
     tf = problem.final_time if final_time is None else final_time
     if tf == "optimal" or not isinstance(tf, int | float) or not tf > 0:
         raise InvalidInputError("final_time", tf, "a positive flight duration in s (direct method: fixed t_f)")
-    s = _structure_iv(structure)
+    s = structure_iv(structure)
     if min_altitude is None:
         min_altitude = problem.limits.min_altitude
     if s is None:
         if mesh not in ("cgl", "uniform"):
             raise InvalidInputError("mesh", mesh, '"cgl" or "uniform"')
         res = _solve_throttle(problem, float(tf), n_intervals, mesh, min_altitude, guess, tol, max_iter, print_level)
-        if refine and res.ipopt_status in _IPOPT_SUCCESS and res.structure:
+        if refine and res.ipopt_status in IPOPT_SUCCESS and res.structure:
             first = res
             res = _solve_phases_remeshed(
                 problem,
@@ -360,7 +360,7 @@ def _solve_phases_remeshed(problem, tf, s, n_intervals, min_altitude, guess, tol
     from the first solution (warm start), so that no phase is left under-resolved.
     """
     res = _solve_phases(problem, tf, s, n_intervals, min_altitude, guess, tol, max_iter, print_level)
-    if not isinstance(n_intervals, int | np.integer) or res.ipopt_status not in _IPOPT_SUCCESS:
+    if not isinstance(n_intervals, int | np.integer) or res.ipopt_status not in IPOPT_SUCCESS:
         return res
     used = res.history[-1]["mesh"]
     durations = np.array(res.history[-1]["durations_s"])
@@ -388,7 +388,7 @@ def _prune(problem, tf, res: DirectResult, n_intervals, min_altitude, tol, max_i
 
     The pruned solution replaces the first one unless it loses more than 1 g of final mass.
     """
-    if res.ipopt_status not in _IPOPT_SUCCESS:
+    if res.ipopt_status not in IPOPT_SUCCESS:
         return res
     kept = _merge_arcs([a for a in res.arcs if a["end_s"] - a["start_s"] >= ARC_PRUNE_S])
     s = tuple(a["kind"] for a in kept)
@@ -399,7 +399,7 @@ def _prune(problem, tf, res: DirectResult, n_intervals, min_altitude, tol, max_i
     guess = DirectResult(t=res.t, r=res.r, phi=res.phi, v=res.v, gamma=res.gamma, m=res.m,
                          thrust_angle=res.thrust_angle, throttle=res.throttle, arcs=kept)
     pruned = _solve_phases_remeshed(problem, tf, s, n_intervals, min_altitude, guess, tol, max_iter, print_level)
-    if pruned.ipopt_status not in _IPOPT_SUCCESS or pruned.final_mass < res.final_mass - 1e-3:
+    if pruned.ipopt_status not in IPOPT_SUCCESS or pruned.final_mass < res.final_mass - 1e-3:
         res.history.append({"stage": "prune", "structure": list(s), "accepted": False,
                             "final_mass_kg": pruned.final_mass, "ipopt_status": pruned.ipopt_status})
         return res
@@ -505,7 +505,7 @@ def _boundary(problem: UpperStageProblem) -> tuple[np.ndarray, np.ndarray]:
     return x0, xf
 
 
-def _ipopt(nlp: dict, tol: float, max_iter: int, print_level: int):
+def ipopt_solver(nlp: dict, tol: float, max_iter: int, print_level: int):
     import casadi as ca
 
     opts = {
@@ -551,7 +551,7 @@ def _solve_throttle(problem, tf, n_intervals, mesh, min_altitude, guess, tol, ma
     # |a|^2 <= eta^2 would let IPOPT's 1e-10 violation buy |a| ~ 1e-5 T_max for free)
     F = fN(X, U[2, :] * U[0, :], U[2, :] * U[1, :], U[2, :])
     Fc = fc(Xc, Uc[2, :] * Uc[0, :], Uc[2, :] * Uc[1, :], Uc[2, :])
-    d_mid, d_simp = _hs_defects(X, Xc, F, Fc, ca.repmat(h, 5, 1))
+    d_mid, d_simp = hs_defects(X, Xc, F, Fc, ca.repmat(h, 5, 1))
     x0, xf = _boundary(problem)
     UU = ca.horzcat(U, Uc)
     cone = UU[0, :] ** 2 + UU[1, :] ** 2 - 1.0  # <= 0: |u| <= 1 (tight on burns)
@@ -594,7 +594,7 @@ def _solve_throttle(problem, tf, n_intervals, mesh, min_altitude, guess, tol, ma
     w0 = np.r_[Xg.ravel(order="F"), Xcg.ravel(order="F"), Ug.ravel(order="F"), Ucg.ravel(order="F")]
     w0 = np.clip(w0, lbw, ubw)
 
-    solver = _ipopt({"x": w, "f": -X[4, N], "g": g}, tol, max_iter, print_level)
+    solver = ipopt_solver({"x": w, "f": -X[4, N], "g": g}, tol, max_iter, print_level)
     sol = solver(x0=w0, lbx=lbw, ubx=ubw, lbg=lbg, ubg=ubg)
     stats = solver.stats()
     wopt = np.asarray(sol["x"]).ravel()
@@ -708,7 +708,7 @@ def _solve_phases(problem, tf, s, n_intervals, min_altitude, guess, tol, max_ite
             zn, zc = np.zeros((1, N + 1)), np.zeros((1, N))
             F = f.map(N + 1)(X, zn, zn, zn)
             Fc = f.map(N)(Xc, zc, zc, zc)
-        d_mid, d_simp = _hs_defects(X, Xc, F, Fc, h)
+        d_mid, d_simp = hs_defects(X, Xc, F, Fc, h)
         g += [ca.vec(d_mid), ca.vec(d_simp)]
         lbg += [np.zeros(10 * N)]
         ubg += [np.zeros(10 * N)]
@@ -749,7 +749,7 @@ def _solve_phases(problem, tf, s, n_intervals, min_altitude, guess, tol, max_ite
     gv = ca.vertcat(*g)
     lbw_a, ubw_a = np.concatenate(lbw), np.concatenate(ubw)
     w0_a = np.clip(np.concatenate(w0), lbw_a, ubw_a)
-    solver = _ipopt({"x": wv, "f": -Xlast[4], "g": gv}, tol, max_iter, print_level)
+    solver = ipopt_solver({"x": wv, "f": -Xlast[4], "g": gv}, tol, max_iter, print_level)
     sol = solver(x0=w0_a, lbx=lbw_a, ubx=ubw_a, lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))
     stats = solver.stats()
 
@@ -942,7 +942,7 @@ def _assemble(problem, tf, xs, t_s, throttle, ang, arcs, x_end, xe, stats, t_sta
     xend_si = np.asarray(x_end).ravel() * unit
     xe_si = xe * unit
     status_str = str(stats.get("return_status", "unknown"))
-    ok = status_str in _IPOPT_SUCCESS
+    ok = status_str in IPOPT_SUCCESS
     res = DirectResult(
         final_mass=float(xend_si[4]),
         final_time=tf,
@@ -982,7 +982,7 @@ def _assemble(problem, tf, xs, t_s, throttle, ang, arcs, x_end, xe, stats, t_sta
     sane = res.terminal_residual_r_m < 1e3 and res.terminal_residual_v_mps < 1.0
     res.success = bool(ok and sane)
     if not ok:
-        res.status = int(_IPOPT_TO_STATUS.get(status_str, Status.STALLED))
+        res.status = int(IPOPT_TO_STATUS.get(status_str, Status.STALLED))
         res.message = f"IPOPT: {status_str}"
     elif not sane:
         res.status = int(Status.VERIFICATION_FAILED)
