@@ -44,7 +44,15 @@ from typing import Any
 import heyoka as hy
 import numpy as np
 
-from lawden.ascent.shooting import N, Scaled, ShootingSolution, Structure, polar_flow
+from lawden.ascent.shooting import (
+    N,
+    PolarShooting,
+    Scaled,
+    ShootingSolution,
+    Structure,
+    hamiltonian_row,
+    polar_flow,
+)
 from lawden.errors import InvalidInputError, check_finite, check_positive
 from lawden.results import Result, Status
 
@@ -160,7 +168,7 @@ def elements_of_state(x4: np.ndarray, mu: float) -> dict[str, float]:
     return {"a": a, "ecc": ecc, "argp": argp, "nu": (phi - argp + math.pi) % (2 * math.pi) - math.pi}
 
 
-class ElementShooting:
+class ElementShooting(PolarShooting):
     """Shooting function to an orbit-element target (``mode="elements"``) or to a fixed
     injection point of it (``mode="injection"``, true anomaly ``nu_f``).
 
@@ -181,16 +189,17 @@ class ElementShooting:
         Injection true anomaly [rad] (mode "injection"); ``phi_f = argp + nu_f``, unwrapped.
     """
 
+    #: a flow failure (tangential switch, integration failure) rejects the point
+    reject_flow_errors = True
+
     def __init__(self, scaled: Scaled, target: OrbitElementsTarget, u0: float, nswitch: int,
                  tf: float | None, mode: str = "elements", nu_f: float | None = None, tol: float = 1e-13) -> None:
         if mode not in ("elements", "injection"):
             raise InvalidInputError("mode", mode, '"elements" or "injection"')
         if mode == "injection" and nu_f is None:
             raise InvalidInputError("nu_f", nu_f, "an injection true anomaly [rad] in mode 'injection'")
-        self.s, self.target, self.u0, self.k, self.tf_fixed, self.mode = scaled, target, float(u0), int(nswitch), tf, mode
-        self.flow = polar_flow(tol)
-        self.model = self.flow.model
-        self.nflows = 0
+        super().__init__(scaled, u0, nswitch, tf, tol)
+        self.target, self.mode = target, mode
         L = scaled.L
         # psi parameters, scaled (mu = 1)
         self.psi_prm = np.array([1.0, target.a / L, target.ecc * math.cos(target.argp),
@@ -201,71 +210,19 @@ class ElementShooting:
             self.x_inj = np.array([xs[0] / L, xs[1], xs[2] / scaled.V, xs[3]])
         self.nu_f = nu_f
 
-    @property
-    def free_tf(self) -> bool:
-        return self.tf_fixed is None
-
-    def split(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
-        tf = float(y[N + self.k]) if self.free_tf else float(self.tf_fixed)
-        return y[:N], y[N:N + self.k], tf
-
-    def pack(self, p0: np.ndarray, ts: np.ndarray, tf: float) -> np.ndarray:
-        y = np.concatenate([p0, ts])
-        return np.append(y, tf) if self.free_tf else y
-
-    def __call__(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Residual F (m,) and exact Jacobian J (m, m)."""
-        y = np.asarray(y, float)
-        p0, ts, tf = self.split(y)
-        m = N + self.k + (1 if self.free_tf else 0)
-        bad = (not np.all(np.isfinite(y)) or tf <= 0
-               or (ts.size and (np.any(np.diff(ts) <= 0) or ts[0] <= 0 or ts[-1] >= tf)))
-        if bad:
-            return np.full(m, 1e3), np.eye(m)
-        z0 = np.concatenate([self.s.x0, p0])
-        prm = self.s.params
-        try:
-            res = self.flow.with_structure(0.0, z0, ts, tf, prm, self.u0)
-        except Exception:  # tangential switch or integration failure: reject the point
-            return np.full(m, 1e3), np.eye(m)
-        self.nflows += 1
-        if not res.success:
-            return np.full(m, 1e3), np.eye(m)
-        zf = res.zf
-        F, J = np.zeros(m), np.zeros((m, m))
-        dz = np.zeros((2 * N, m))
-        dz[:, :N] = res.stm[:, N:]
-        dz[:, N:N + self.k] = res.dzf_dts
-        if self.free_tf:
-            dz[:, -1] = res.dzf_dtf
+    def _terminal_rows(self, zf: np.ndarray, dz: np.ndarray, F: np.ndarray, J: np.ndarray) -> int:
         if self.mode == "elements":
             psi, G = _psi(zf[:4], self.psi_prm)
             F[:3] = psi
             J[:3] = G @ dz[:4]
             # transversality (eq. 15 with the orbit manifold): lam_x . f_K = H_0(tf) = 0
-            f0 = self.model.rhs_fn(zf, prm, 0.0)
-            F[3] = float(self.model.hamiltonian_fn(zf, prm, 0.0)[0])
-            J[3] = np.concatenate([-f0[N:], f0[:N]]) @ dz
+            F[3], J[3] = hamiltonian_row(self.model, zf, self.prm, 0.0, dz, N)
         else:
             F[:4] = zf[:4] - self.x_inj
             J[:4] = dz[:4]
         F[4] = zf[N + 4] - 1.0
         J[4] = dz[N + 4]
-        for j in range(self.k):
-            pr = self.flow.with_structure(0.0, z0, ts[:j], ts[j], prm, self.u0)
-            self.nflows += 1
-            S, dS, _ = self.model.switching_grad_fn(pr.zf, prm)
-            F[5 + j] = S
-            J[5 + j, :N] = dS @ pr.stm[:, N:]
-            if j:
-                J[5 + j, N:N + j] = dS @ pr.dzf_dts
-            J[5 + j, N + j] = dS @ pr.dzf_dtf
-        if self.free_tf:
-            u_last = res.arcs[-1].u
-            f = self.model.rhs_fn(zf, prm, u_last)
-            F[-1] = float(self.model.hamiltonian_fn(zf, prm, u_last)[0])
-            J[-1] = np.concatenate([-f[N:], f[:N]]) @ dz
-        return F, J
+        return 5
 
     def solve(self, y0: np.ndarray, maxfev: int = 200) -> ShootingSolution:
         from lawden.pmp import solve_shooting
@@ -276,9 +233,7 @@ class ElementShooting:
         p0, ts, tf = self.split(sr.x)
         rn = float(np.linalg.norm(F))
         ok = bool(sr.success and np.all(np.isfinite(F)) and rn < 1e-8)
-        zf = np.full(2 * N, np.nan)
-        if ok:
-            zf = self.flow.with_structure(0.0, np.concatenate([self.s.x0, p0]), ts, tf, self.s.params, self.u0).zf
+        zf = self.final_state(sr.x).zf if ok else np.full(2 * N, np.nan)
         return ShootingSolution(
             success=ok, message=f"converged: |F| = {rn:.2e}" if ok else sr.message, p0=p0.copy(),
             structure=Structure(self.u0, ts.copy(), tf), free_tf=self.free_tf, fun=F, residual_norm=rn,

@@ -166,20 +166,13 @@ def final_time_continuation(
     reason = f"reached tf_max = {tf_max:.1f} s"
     local = None
     while tf < tf_max:
-        tf_new = min(tf + h, tf_max)
-        trial = resolve(sol, problem, final_time=tf_new)
-        H_new, alt_new, ph_new = record(trial, tf_new)
-        if not trial.success:
-            h /= 2
-            if h < step_min:
-                reason = f"shooting failed beyond t_f = {tf:.1f} s"
-                break
-            continue
+        trial, tf_new, (H_new, alt_new, ph_new), h = _step(problem, sol, tf, tf_max, h, step_min, record)
+        if trial is None:
+            reason = f"shooting failed beyond t_f = {tf:.1f} s"
+            break
         if H_new <= 0.0:
             # the final mass stopped increasing: solve the free-final-time stationary point
-            free = resolve(trial, problem, final_time=None)
-            if free.success:
-                local = free
+            local = _free_final_time(problem, trial)
             reason = "H changed sign (local optimum of the final time)"
             if _meets(problem, alt_new, ph_new, trial):
                 best = trial
@@ -226,20 +219,38 @@ def final_time_continuation(
     return FinalTimeOutcome(best, local, hist, reason)
 
 
+def _step(problem, sol, tf, tf_max, h, step_min, record):
+    """One fixed-final-time step from ``sol`` at ``tf`` to ``min(tf + h, tf_max)`` [s], warm-started.
+
+    The step is halved after each failed shooting (every attempt is recorded).  Returns
+    ``(trial, tf_new, record(trial, tf_new), h)`` with the step used; ``trial`` is None when the
+    shooting failed with a step below ``step_min``.
+    """
+    while True:
+        tf_new = min(tf + h, tf_max)
+        trial = resolve(sol, problem, final_time=tf_new)
+        rec = record(trial, tf_new)
+        if trial.success:
+            return trial, tf_new, rec, h
+        h /= 2
+        if h < step_min:
+            return None, tf_new, rec, h
+
+
+def _free_final_time(problem, sol):
+    """The free-final-time stationary point (H(t_f) = 0) warm-started from ``sol``, or None."""
+    free = resolve(sol, problem, final_time=None)
+    return free if free.success else None
+
+
 def _continue_to_optimum(problem, sol, tf, tf_max, h, step_min, record):
     """Final-time steps past the limits until H changes sign; the free-t_f solve there (or None)."""
     while tf < tf_max:
-        tf_new = min(tf + h, tf_max)
-        trial = resolve(sol, problem, final_time=tf_new)
-        H_new, _, _ = record(trial, tf_new)
-        if not trial.success:
-            h /= 2
-            if h < step_min:
-                return None
-            continue
+        trial, tf_new, (H_new, _, _), h = _step(problem, sol, tf, tf_max, h, step_min, record)
+        if trial is None:
+            return None
         if H_new <= 0.0:
-            free = resolve(trial, problem, final_time=None)
-            return free if free.success else None
+            return _free_final_time(problem, trial)
         sol, tf = trial, tf_new
     return None
 

@@ -32,7 +32,15 @@ from typing import Any
 
 import numpy as np
 
-from lawden.ascent.shooting import N, Scaled, ShootingSolution, polar_flow
+from lawden.ascent.shooting import (
+    N,
+    Scaled,
+    ShootingSolution,
+    StructuredShooting,
+    inadmissible,
+    polar_flow,
+)
+from lawden.ascent.verify import TOL_H, hamiltonian_checks, injection_checks
 from lawden.errors import InvalidInputError
 from lawden.results import Result, Status
 
@@ -41,9 +49,9 @@ log = logging.getLogger(__name__)
 __all__ = ["TouchPointSolution", "TouchPointShooting", "MinAltitudeResult", "solve_min_altitude",
            "verify_touch_solution", "sample_touch"]
 
-#: Tolerances of the verification: altitude [m], H [kg/s], terminal [m, m/s, rad].
+#: Tolerance of the verification on the altitude [m]; H [kg/s] and the terminal conditions
+#: [m, m/s, rad] are those of :mod:`lawden.ascent.verify` (TOL_H = 1e-6 kg/s).
 TOL_ALT = 1.0
-TOL_H = 1e-6
 
 
 @dataclass
@@ -75,7 +83,7 @@ class TouchPointSolution:
         return [(edges[i], edges[i + 1], self.u0 if i % 2 == 0 else 1.0 - self.u0) for i in range(len(edges) - 1)]
 
 
-class TouchPointShooting:
+class TouchPointShooting(StructuredShooting):
     """Residuals of the perigee injection with one touch point of ``r >= r_min`` on the flight.
 
     Parameters
@@ -92,14 +100,8 @@ class TouchPointShooting:
 
     def __init__(self, scaled: Scaled, r_min: float, u0: float, nswitch: int, tf: float | None,
                  tol: float = 1e-13) -> None:
-        self.s, self.r_min, self.u0, self.k, self.tf_fixed = scaled, float(r_min), float(u0), int(nswitch), tf
-        self.flow = polar_flow(tol)
-        self.model = self.flow.model
-        self.nflows = 0
-
-    @property
-    def free_tf(self) -> bool:
-        return self.tf_fixed is None
+        super().__init__(polar_flow(tol), u0, nswitch, tf)
+        self.s, self.r_min = scaled, float(r_min)
 
     @property
     def size(self) -> int:
@@ -143,8 +145,7 @@ class TouchPointShooting:
         y = np.asarray(y, float)
         m = self.size
         p0, ts, tf, t1, nu = self.split(y)
-        if (not np.all(np.isfinite(y)) or tf <= 0 or not 0 < t1 < tf
-                or (ts.size and (np.any(np.diff(ts) <= 0) or ts[0] <= 0 or ts[-1] >= tf))):
+        if inadmissible(y, ts, tf) or not 0 < t1 < tf:
             return np.full(m, 1e3)
         z0 = np.concatenate([self.s.x0, p0])
         prm = self.s.params
@@ -240,20 +241,9 @@ def verify_touch_solution(sol: TouchPointSolution, r_earth: float, h_min: float,
     hs = s.M / s.tau
     zf, t, z, u, r_low = _dop853_touch(sol, n)
     checks: dict[str, tuple[float, float, bool]] = {}
-    dr, dv, dg = abs(zf[0] - s.target[0]) * s.L, abs(zf[2] - s.target[1]) * s.V, abs(zf[3])
-    checks["repropagation_r_m"] = (dr, 1e-2, dr <= 1e-2)
-    checks["repropagation_v_mps"] = (dv, 1e-5, dv <= 1e-5)
-    checks["repropagation_gamma_rad"] = (dg, 1e-8, dg <= 1e-8)
-    dm = abs(zf[4] - sol.zf[4]) * s.M
-    checks["repropagation_mass_kg"] = (dm, 1e-6, dm <= 1e-6)
-    lp = abs(zf[N + 1]) * s.M
-    checks["transversality_p_phi"] = (lp, 1e-6, lp <= 1e-6)
+    injection_checks(zf, sol.zf, s, checks)  # 1 cm, 1e-5 m/s, 1e-8 rad, 1e-6 kg, 1e-6 kg/rad
     zc = np.ascontiguousarray(z.T)
-    H = np.where(u > 0.5, model.hamiltonian_fn(zc, prm, 1.0)[0], model.hamiltonian_fn(zc, prm, 0.0)[0]) * hs
-    drift = float(np.max(H) - np.min(H))
-    checks["hamiltonian_drift_kgps"] = (drift, TOL_H, drift <= TOL_H)
-    if sol.free_tf:
-        checks["free_time_H_kgps"] = (abs(H[-1]), TOL_H, abs(H[-1]) <= TOL_H)
+    hamiltonian_checks(model, zc, prm, u, hs, sol.free_tf, checks)  # TOL_H
     S = model.switching_fn(zc, prm)[0] * hs
     tolS = 1e-7 * max(1.0, float(np.max(np.abs(S))))
     worst = float(np.max(np.where(u > 0.5, -S, S)))

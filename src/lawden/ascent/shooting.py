@@ -139,8 +139,9 @@ class ShootingSolution:
 
 
 # -- residual / Jacobian assembly shared by the indirect shootings (2-D polar, element
-#    targets, 3-D, touch point): a rejected point, the admissible-unknowns test, d zf / d y,
-#    the Hamiltonian row and the switching rows ``S(ts_j) = 0``.
+#    targets, 3-D; the touch point shares the state and the admissibility test): a rejected
+#    point, the admissible-unknowns test, d zf / d y, the Hamiltonian row, and the multi-arc
+#    template SwitchedShooting (switching rows ``S(ts_j) = 0``, ``H(tf) = 0`` if free).
 
 
 def rejected(m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -174,25 +175,100 @@ def hamiltonian_row(model, z: np.ndarray, prm: np.ndarray, u: float, dz: np.ndar
     return float(model.hamiltonian_fn(z, prm, u)[0]), np.concatenate([-f[n:], f[:n]]) @ dz
 
 
-def switching_rows(sh, z0: np.ndarray, ts: np.ndarray, prm: np.ndarray, n: int, F: np.ndarray, J: np.ndarray,
-                   row: int) -> None:
-    """Fill ``F[row + j] = S(ts_j)`` and its exact Jacobian row for each of the ``sh.k`` switches.
+class StructuredShooting:
+    """State shared by the shootings of an imposed arc structure ``u0, ts (k), tf``.
 
-    ``sh`` is a shooting object with ``flow`` (STM flow), ``model``, ``u0``, ``k`` and the
-    counter ``nflows`` (one flow per switch, from 0 to ``ts_j`` with the earlier switches).
+    Parameters
+    ----------
+    flow : lawden.pmp.Flow
+        The flow of the model (with STMs where a Jacobian is built).
+    u0 : float
+        Throttle on the first arc.
+    nswitch : int
+        Number of switching times ``k``.
+    tf : float or None
+        Scaled final time; ``None``: free final time.
     """
-    for j in range(sh.k):
-        pr = sh.flow.with_structure(0.0, z0, ts[:j], ts[j], prm, sh.u0)
-        sh.nflows += 1
-        S, dS, _ = sh.model.switching_grad_fn(pr.zf, prm)
-        F[row + j] = S
-        J[row + j, :n] = dS @ pr.stm[:, n:]
-        if j:
-            J[row + j, n:n + j] = dS @ pr.dzf_dts
-        J[row + j, n + j] = dS @ pr.dzf_dtf
+
+    def __init__(self, flow, u0: float, nswitch: int, tf: float | None) -> None:
+        self.u0 = float(u0)
+        self.k = int(nswitch)
+        self.tf_fixed = tf
+        self.flow = flow
+        self.model = flow.model
+        self.nflows = 0
+
+    @property
+    def free_tf(self) -> bool:
+        return self.tf_fixed is None
 
 
-class PolarShooting:
+class SwitchedShooting(StructuredShooting):
+    """Residual and exact Jacobian of a multi-arc shooting, unknowns ``y = (lam0 (n), ts (k)[, tf])``.
+
+    Residuals ``(terminal rows, S(ts_j) (k)[, H(tf)])``: a subclass gives the state dimension
+    ``n``, the initial state ``x0`` and parameters ``prm`` (attributes or properties) and fills
+    its terminal rows in :meth:`_terminal_rows`; the switching rows (``S(ts_j) = 0``,
+    stationarity of the final mass in ``ts_j``) and ``H(tf) = 0`` for a free final time are
+    common.  A point with inadmissible unknowns, or whose flow fails, gets ``F = 1e3, J = I``.
+    """
+
+    n: int = N
+    #: a flow that raises rejects the point (``F = 1e3``) instead of propagating the error
+    reject_flow_errors: bool = True
+
+    def split(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+        n = self.n
+        tf = float(y[n + self.k]) if self.free_tf else float(self.tf_fixed)
+        return y[:n], y[n:n + self.k], tf
+
+    def pack(self, lam0: np.ndarray, ts: np.ndarray, tf: float) -> np.ndarray:
+        y = np.concatenate([lam0, ts])
+        return np.append(y, tf) if self.free_tf else y
+
+    def _terminal_rows(self, zf: np.ndarray, dz: np.ndarray, F: np.ndarray, J: np.ndarray) -> int:
+        """Fill the terminal residuals ``F[:i]`` and their rows ``J[:i]`` from ``dz = d zf / d y``; return i."""
+        raise NotImplementedError
+
+    def __call__(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Residual F (m,) and exact Jacobian J (m, m)."""
+        y = np.asarray(y, float)
+        lam0, ts, tf = self.split(y)
+        n = self.n
+        m = n + self.k + (1 if self.free_tf else 0)
+        if inadmissible(y, ts, tf):
+            return rejected(m)
+        z0 = np.concatenate([self.x0, lam0])
+        prm = self.prm
+        try:
+            res = self.flow.with_structure(0.0, z0, ts, tf, prm, self.u0)
+        except Exception:  # tangential switch or integration failure: reject the point
+            if not self.reject_flow_errors:
+                raise
+            return rejected(m)
+        self.nflows += 1
+        if not res.success:
+            return rejected(m)
+        zf = res.zf
+        F, J = np.zeros(m), np.zeros((m, m))
+        dz = final_sensitivity(res, n, self.k, m, self.free_tf)  # d zf / d y
+        row = self._terminal_rows(zf, dz, F, J)
+        # S(ts_j) = 0: flow up to each switch
+        for j in range(self.k):
+            pr = self.flow.with_structure(0.0, z0, ts[:j], ts[j], prm, self.u0)
+            self.nflows += 1
+            S, dS, _ = self.model.switching_grad_fn(pr.zf, prm)
+            F[row + j] = S
+            J[row + j, :n] = dS @ pr.stm[:, n:]
+            if j:
+                J[row + j, n:n + j] = dS @ pr.dzf_dts
+            J[row + j, n + j] = dS @ pr.dzf_dtf
+        if self.free_tf:
+            F[-1], J[-1] = hamiltonian_row(self.model, zf, prm, res.arcs[-1].u, dz, n)
+        return F, J
+
+
+class PolarShooting(SwitchedShooting):
     """Shooting function of the structure ``u0, ts, tf`` for one problem and thrust level.
 
     Parameters
@@ -208,46 +284,22 @@ class PolarShooting:
         Integrator tolerance.
     """
 
+    #: a flow failure propagates (the admissibility test keeps the switching times valid)
+    reject_flow_errors = False
+
     def __init__(self, scaled: Scaled, u0: float, nswitch: int, tf: float | None, tol: float = 1e-13) -> None:
+        super().__init__(polar_flow(tol), u0, nswitch, tf)
         self.s = scaled
-        self.u0 = float(u0)
-        self.k = int(nswitch)
-        self.tf_fixed = tf
-        self.flow = polar_flow(tol)
-        self.model = self.flow.model
-        self.nflows = 0
 
     @property
-    def free_tf(self) -> bool:
-        return self.tf_fixed is None
+    def x0(self) -> np.ndarray:
+        return self.s.x0
 
-    def split(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
-        p0 = y[:N]
-        ts = y[N : N + self.k]
-        tf = float(y[N + self.k]) if self.free_tf else float(self.tf_fixed)
-        return p0, ts, tf
+    @property
+    def prm(self) -> np.ndarray:
+        return self.s.params
 
-    def pack(self, p0: np.ndarray, ts: np.ndarray, tf: float) -> np.ndarray:
-        y = np.concatenate([p0, ts])
-        return np.append(y, tf) if self.free_tf else y
-
-    def __call__(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Residual F (m,) and exact Jacobian J (m, m)."""
-        y = np.asarray(y, float)
-        p0, ts, tf = self.split(y)
-        m = N + self.k + (1 if self.free_tf else 0)
-        if inadmissible(y, ts, tf):
-            return rejected(m)
-        z0 = np.concatenate([self.s.x0, p0])
-        prm = self.s.params
-        res = self.flow.with_structure(0.0, z0, ts, tf, prm, self.u0)
-        self.nflows += 1
-        if not res.success:
-            return rejected(m)
-        zf = res.zf
-        F = np.zeros(m)
-        J = np.zeros((m, m))
-        dz = final_sensitivity(res, N, self.k, m, self.free_tf)  # d zf / d y
+    def _terminal_rows(self, zf: np.ndarray, dz: np.ndarray, F: np.ndarray, J: np.ndarray) -> int:
         # injection at perigee (eq. 72) and transversality / normalization
         rows = [0, 2, 3, N + 1, N + 4]
         F[0] = zf[0] - self.s.target[0]
@@ -256,11 +308,7 @@ class PolarShooting:
         F[3] = zf[N + 1]
         F[4] = zf[N + 4] - 1.0
         J[:5] = dz[rows]
-        # S(ts_j) = 0: flow up to each switch
-        switching_rows(self, z0, ts, prm, N, F, J, 5)
-        if self.free_tf:
-            F[-1], J[-1] = hamiltonian_row(self.model, zf, prm, res.arcs[-1].u, dz, N)
-        return F, J
+        return 5
 
     def final_state(self, y: np.ndarray):
         p0, ts, tf = self.split(y)
@@ -356,4 +404,4 @@ def resolve(sol: ShootingSolution, problem, thrust: float | None = None, final_t
 
 __all__ = ["polar_model", "polar_flow", "Scaled", "Structure", "ShootingSolution", "PolarShooting",
            "solve_structure", "resolve", "check_jacobian", "rejected", "inadmissible", "final_sensitivity",
-           "hamiltonian_row", "switching_rows"]
+           "hamiltonian_row", "StructuredShooting", "SwitchedShooting"]

@@ -42,6 +42,7 @@ import heyoka as hy
 import numpy as np
 from scipy import optimize
 
+from lawden.ascent.shooting import SwitchedShooting, hamiltonian_row
 from lawden.constants import MU_EARTH_CERF
 from lawden.errors import InvalidInputError, check_finite, check_positive
 from lawden.results import Result, Status
@@ -262,80 +263,32 @@ class Solution3D:
         return [(edges[i], edges[i + 1], self.u0 if i % 2 == 0 else 1.0 - self.u0) for i in range(len(edges) - 1)]
 
 
-class Shooting3D:
+class Shooting3D(SwitchedShooting):
     """Residuals ``(psi (5), H_0(tf), lam_m(tf) - 1, S(ts_j), [H(tf)])`` and their exact Jacobian.
 
-    Unknowns ``y = (lam0 (7), ts (k)[, tf])`` (scaled).
+    Unknowns ``y = (lam0 (7), ts (k)[, tf])`` (scaled); the multi-arc assembly is
+    :class:`lawden.ascent.shooting.SwitchedShooting`.
     """
+
+    n = N3
 
     def __init__(self, problem: Problem3D, thrust: float, u0: float = 1.0, nswitch: int = 2,
                  tf: float | None = None, tol: float = 1e-13) -> None:
-        self.pb, self.u0, self.k, self.tf_fixed = problem, float(u0), int(nswitch), tf
-        self.flow = flow_3d(tol)
-        self.model = self.flow.model
+        super().__init__(flow_3d(tol), u0, nswitch, tf)
+        self.pb = problem
         self.x0 = problem.x0_scaled()
         self.prm = problem.params_scaled(thrust)
         s = problem.scaling
         self.psi_prm = problem.target.psi_params(s.length, problem.mu)
-        self.nflows = 0
 
-    @property
-    def free_tf(self) -> bool:
-        return self.tf_fixed is None
-
-    def split(self, y):
-        tf = float(y[N3 + self.k]) if self.free_tf else float(self.tf_fixed)
-        return y[:N3], y[N3:N3 + self.k], tf
-
-    def pack(self, lam0, ts, tf) -> np.ndarray:
-        y = np.concatenate([lam0, ts])
-        return np.append(y, tf) if self.free_tf else y
-
-    def __call__(self, y):
-        y = np.asarray(y, float)
-        lam0, ts, tf = self.split(y)
-        m = N3 + self.k + (1 if self.free_tf else 0)
-        if (not np.all(np.isfinite(y)) or tf <= 0
-                or (ts.size and (np.any(np.diff(ts) <= 0) or ts[0] <= 0 or ts[-1] >= tf))):
-            return np.full(m, 1e3), np.eye(m)
-        z0 = np.concatenate([self.x0, lam0])
-        try:
-            res = self.flow.with_structure(0.0, z0, ts, tf, self.prm, self.u0)
-        except Exception:
-            return np.full(m, 1e3), np.eye(m)
-        self.nflows += 1
-        if not res.success:
-            return np.full(m, 1e3), np.eye(m)
-        zf = res.zf
-        F, J = np.zeros(m), np.zeros((m, m))
-        dz = np.zeros((2 * N3, m))
-        dz[:, :N3] = res.stm[:, N3:]
-        dz[:, N3:N3 + self.k] = res.dzf_dts
-        if self.free_tf:
-            dz[:, -1] = res.dzf_dtf
+    def _terminal_rows(self, zf: np.ndarray, dz: np.ndarray, F: np.ndarray, J: np.ndarray) -> int:
         psi, G = _psi3(zf[:6], self.psi_prm)
         F[:5] = psi
         J[:5] = G @ dz[:6]
-        f0 = self.model.rhs_fn(zf, self.prm, 0.0)
-        F[5] = float(self.model.hamiltonian_fn(zf, self.prm, 0.0)[0])  # transversality H_0(tf) = 0
-        J[5] = np.concatenate([-f0[N3:], f0[:N3]]) @ dz
+        F[5], J[5] = hamiltonian_row(self.model, zf, self.prm, 0.0, dz, N3)  # transversality H_0(tf) = 0
         F[6] = zf[2 * N3 - 1] - 1.0
         J[6] = dz[2 * N3 - 1]
-        for j in range(self.k):
-            pr = self.flow.with_structure(0.0, z0, ts[:j], ts[j], self.prm, self.u0)
-            self.nflows += 1
-            S, dS, _ = self.model.switching_grad_fn(pr.zf, self.prm)
-            F[7 + j] = S
-            J[7 + j, :N3] = dS @ pr.stm[:, N3:]
-            if j:
-                J[7 + j, N3:N3 + j] = dS @ pr.dzf_dts
-            J[7 + j, N3 + j] = dS @ pr.dzf_dtf
-        if self.free_tf:
-            ul = res.arcs[-1].u
-            f = self.model.rhs_fn(zf, self.prm, ul)
-            F[-1] = float(self.model.hamiltonian_fn(zf, self.prm, ul)[0])
-            J[-1] = np.concatenate([-f[N3:], f[:N3]]) @ dz
-        return F, J
+        return 7
 
     def solve(self, y0, maxfev: int = 200) -> Solution3D:
         from lawden.pmp import solve_shooting

@@ -77,6 +77,43 @@ def switching_profile(sol: ShootingSolution, n: int = 600) -> tuple[np.ndarray, 
     return t * sol.scaled.tau, S * sol.scaled.M / sol.scaled.tau, u
 
 
+def injection_checks(zf: np.ndarray, zf_claimed: np.ndarray, s, checks: dict[str, tuple[float, float, bool]]) -> None:
+    """Checks of a re-propagated final extended state ``zf`` (2N,), scaled, added to ``checks``.
+
+    Injection at perigee (eq. 72): ``repropagation_r_m`` (1 cm), ``repropagation_v_mps``
+    (1e-5 m/s), ``repropagation_gamma_rad`` (1e-8 rad); ``repropagation_mass_kg``: the final
+    mass agrees with the claimed final state ``zf_claimed`` (1e-6 kg); ``transversality_p_phi``:
+    ``p_phi(tf) = 0`` (1e-6 kg/rad).  ``s`` is the solution's :class:`lawden.ascent.shooting.Scaled`.
+    """
+    dr = abs(zf[0] - s.target[0]) * s.L
+    dv = abs(zf[2] - s.target[1]) * s.V
+    dg = abs(zf[3])
+    checks["repropagation_r_m"] = (dr, TOL_POSITION, dr <= TOL_POSITION)
+    checks["repropagation_v_mps"] = (dv, TOL_VELOCITY, dv <= TOL_VELOCITY)
+    checks["repropagation_gamma_rad"] = (dg, TOL_GAMMA, dg <= TOL_GAMMA)
+    dm = abs(zf[4] - zf_claimed[4]) * s.M
+    checks["repropagation_mass_kg"] = (dm, 1e-6, dm <= 1e-6)
+    ptf = abs(zf[N + 1]) * s.M
+    checks["transversality_p_phi"] = (ptf, 1e-6, ptf <= 1e-6)
+
+
+def hamiltonian_checks(model, zc: np.ndarray, prm: np.ndarray, u: np.ndarray, hs: float, free_tf: bool,
+                       checks: dict[str, tuple[float, float, bool]]) -> None:
+    """``hamiltonian_drift_kgps`` (H constant along the samples, TOL_H) and, for a free final
+    time, ``free_time_H_kgps`` (H(tf) = 0, TOL_H), added to ``checks``.
+
+    ``zc`` (2N, n) contiguous samples of the extended state, ``u`` (n,) their throttle, ``hs``
+    the kg/s of one scaled unit of H.
+    """
+    H0 = model.hamiltonian_fn(zc, prm, 0.0)[0]
+    H1 = model.hamiltonian_fn(zc, prm, 1.0)[0]
+    H = np.where(u > 0.5, H1, H0) * hs
+    drift = float(np.max(H) - np.min(H))
+    checks["hamiltonian_drift_kgps"] = (drift, TOL_H, drift <= TOL_H)
+    if free_tf:
+        checks["free_time_H_kgps"] = (abs(H[-1]), TOL_H, abs(H[-1]) <= TOL_H)
+
+
 def verify_solution(sol: ShootingSolution, problem, claim: str | None = None) -> VerificationReport:
     """Verify a converged shooting solution; decide (or check the claimed) kind.
 
@@ -99,13 +136,7 @@ def verify_solution(sol: ShootingSolution, problem, claim: str | None = None) ->
     # 2. H constant along the arcs
     t, z, u = fl.sample_structure(0.0, sol.z0, st.ts, st.tf, prm, st.u0, n=800)
     zc = np.ascontiguousarray(z.T)
-    H0 = model.hamiltonian_fn(zc, prm, 0.0)[0]
-    H1 = model.hamiltonian_fn(zc, prm, 1.0)[0]
-    H = np.where(u > 0.5, H1, H0) * hs
-    drift = float(np.max(H) - np.min(H))
-    checks["hamiltonian_drift_kgps"] = (drift, TOL_H, drift <= TOL_H)
-    if sol.free_tf:
-        checks["free_time_H_kgps"] = (abs(H[-1]), TOL_H, abs(H[-1]) <= TOL_H)
+    hamiltonian_checks(model, zc, prm, u, hs, sol.free_tf, checks)
 
     # 3. switching signs vs arcs
     S = model.switching_fn(zc, prm)[0] * hs
@@ -121,17 +152,7 @@ def verify_solution(sol: ShootingSolution, problem, claim: str | None = None) ->
     arcs = [Arc(a, b, u_) for a, b, u_ in st.arcs]
     eng_kind = "extremal" if claim == "extremal" or (claim is None and signs_ok) else "structure-constrained"
     eng = verify_flow(model, 0.0, sol.z0, st.tf, prm, arcs, sol.zf, rtol=1e-9, kind=eng_kind)
-    zf = eng.zf
-    dr = abs(zf[0] - s.target[0]) * s.L
-    dv = abs(zf[2] - s.target[1]) * s.V
-    dg = abs(zf[3])
-    checks["repropagation_r_m"] = (dr, TOL_POSITION, dr <= TOL_POSITION)
-    checks["repropagation_v_mps"] = (dv, TOL_VELOCITY, dv <= TOL_VELOCITY)
-    checks["repropagation_gamma_rad"] = (dg, TOL_GAMMA, dg <= TOL_GAMMA)
-    dm = abs(zf[4] - sol.zf[4]) * s.M
-    checks["repropagation_mass_kg"] = (dm, 1e-6, dm <= 1e-6)
-    ptf = abs(zf[N + 1]) * s.M
-    checks["transversality_p_phi"] = (ptf, 1e-6, ptf <= 1e-6)
+    injection_checks(eng.zf, sol.zf, s, checks)
     for k, v in eng.checks.items():
         checks["engine_" + k] = (float(v[0]), float(v[1]), bool(v[2]))
 
@@ -220,4 +241,4 @@ def polar_angle_deg(sol: ShootingSolution) -> float:
 
 
 __all__ = ["VerificationReport", "verify_solution", "sample", "switching_profile", "min_altitude",
-           "polar_angle_deg"]
+           "polar_angle_deg", "injection_checks", "hamiltonian_checks"]

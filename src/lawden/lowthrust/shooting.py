@@ -22,10 +22,9 @@ from scipy.optimize import root
 
 from lawden.errors import InvalidInputError
 from lawden.lowthrust import elements as _el
-from lawden.lowthrust._smoothflow import SmoothFlow
 from lawden.lowthrust.perturbations import J2
 from lawden.lowthrust.problem import LowThrustProblem
-from lawden.lowthrust.system import CFunc, PMPSystem, engine_model
+from lawden.lowthrust.system import CFunc, PMPSystem, clamped_engine_model, engine_model
 from lawden.pmp import Flow
 
 __all__ = ["Transcription", "newton", "fd_jacobian"]
@@ -65,12 +64,10 @@ class Transcription:
         perts = (J2(problem.j2, problem.r_eq / L, 1.0),) if problem.j2 > 0 else ()
         self.system = PMPSystem.make(es, objective, perts, bang_bang)
         self.model = engine_model(self.system)
-        if objective != "time" and not bang_bang:
-            self.flow = SmoothFlow(self.system, tol=tol, stm=True)
-            self.plain = SmoothFlow(self.system, tol=tol, stm=False)
-        else:
-            self.flow = Flow(self.model, tol=tol, stm=True)
-            self.plain = Flow(self.model, tol=tol, stm=False)
+        # eps-law: the engine's clamped law (regimes switched by events at S = +-eps)
+        fm = clamped_engine_model(self.system) if objective != "time" and not bang_bang else self.model
+        self.flow = Flow(fm, tol=tol, stm=True)
+        self.plain = Flow(fm, tol=tol, stm=False)
         n = es.n
         self.n = n
         self.s0 = es.from_cartesian(np.asarray(problem.r0) / L, np.asarray(problem.v0) / V, 1.0)

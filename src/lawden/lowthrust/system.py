@@ -243,6 +243,18 @@ def engine_params(objective: str) -> tuple[str, ...]:
     return ENGINE_PARAMS[:3] if objective == "time" else ENGINE_PARAMS
 
 
+def _max_form(system: PMPSystem, tag: str):
+    """Engine builder, costate flip ``lam -> -p`` and ``H_max(x, p, u) = -H_min(x, -p, u)``."""
+    from lawden.pmp import ModelBuilder
+
+    es = system.elements
+    b = ModelBuilder(f"lowthrust-{es.name}-{system.objective}{tag}",
+                     state=(*es.names, "m"), params=engine_params(system.objective))
+    _, _, lam, lam_m = system.symbols
+    flip = {str(x): -x for x in [*lam, lam_m]}
+    return b, flip, -hy.subs(system.hamiltonian_with(b.u), flip)
+
+
 def engine_model(system: PMPSystem):
     """The :class:`lawden.pmp.Model` of ``system`` (cached on the system).
 
@@ -255,14 +267,7 @@ def engine_model(system: PMPSystem):
     cached = system.__dict__.get("_engine_model")
     if cached is not None:
         return cached
-    from lawden.pmp import ModelBuilder
-
-    es = system.elements
-    b = ModelBuilder(f"lowthrust-{es.name}-{system.objective}{'-bb' if system.bang_bang else ''}",
-                     state=(*es.names, "m"), params=engine_params(system.objective))
-    _, _, lam, lam_m = system.symbols
-    flip = {str(x): -x for x in [*lam, lam_m]}
-    H_max = -hy.subs(system.hamiltonian_with(b.u), flip)
+    b, flip, H_max = _max_form(system, "-bb" if system.bang_bang else "")
     if system.objective == "time":
         model = b.build(hy.subs(H_max, {"u": hy.expression(1.0)}), throttle_law=hy.expression(1.0))
     elif system.bang_bang:
@@ -270,4 +275,27 @@ def engine_model(system: PMPSystem):
     else:
         model = b.build(H_max, throttle_law=hy.subs(system.throttle, flip))
     object.__setattr__(system, "_engine_model", model)
+    return model
+
+
+def clamped_engine_model(system: PMPSystem):
+    """The engine model of the eps-law (0 < eps) as a clamped law (cached on the system).
+
+    ``ModelBuilder.build(H_max, throttle_law=law, clamp=True)`` with the unclipped
+    ``law = (eps - S)/(2 eps)`` (eq. 18 before clipping; S of eq. 17 in the engine's costate
+    ``p = -lam``): the unconstrained maximizer of ``H_max``, which is quadratic in the
+    throttle with curvature ``eps T/c``.  The engine integrates coast, full and interior
+    regimes switched by events at ``law = 0`` and ``law = 1`` (``S = +eps`` and
+    ``S = -eps``); the state is continuous there, so the STM jumps vanish.
+    """
+    if system.objective == "time" or system.bang_bang:
+        raise InvalidInputError("system", system.objective, "an eps-law (energy or fuel, not bang-bang) system")
+    cached = system.__dict__.get("_clamped_engine_model")
+    if cached is not None:
+        return cached
+    b, flip, H_max = _max_form(system, "-clamped")
+    eps = hy.par[P_EPS]
+    law = hy.subs((eps - system.switching) / (2.0 * eps), flip)
+    model = b.build(H_max, throttle_law=law, clamp=True)
+    object.__setattr__(system, "_clamped_engine_model", model)
     return model
