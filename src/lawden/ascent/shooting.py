@@ -240,6 +240,8 @@ class SwitchedShooting(StructuredShooting):
             return rejected(m)
         z0 = np.concatenate([self.x0, lam0])
         prm = self.prm
+        if self.chain_arcs:
+            return self._call_chained(z0, ts, tf, prm, m)
         try:
             res = self.flow.with_structure(0.0, z0, ts, tf, prm, self.u0)
         except Exception:  # tangential switch or integration failure: reject the point
@@ -268,6 +270,71 @@ class SwitchedShooting(StructuredShooting):
         return F, J
 
 
+    #: flow arc by arc (one propagation per arc) and take the switch states and their
+    #: sensitivities from the chain, instead of re-flowing each prefix ``[0, ts_j]``
+    chain_arcs: bool = False
+
+    def _call_chained(self, z0: np.ndarray, ts: np.ndarray, tf: float, prm: np.ndarray, m: int):
+        """:meth:`__call__` from one flow per arc, STMs composed here (same residual and Jacobian).
+
+        With the switching times imposed the state is continuous at each switch, so
+        ``Phi(tf, 0) = Psi_k ... Psi_0`` (arc STMs), ``d z(t_b) / d ts_i = Phi(t_b, ts_i)
+        (f^-(ts_i) - f^+(ts_i))`` and ``d z(ts_j) / d ts_j = f^-(ts_j)``, as in
+        :meth:`lawden.pmp.Flow.with_structure`.
+        """
+        n, k = self.n, self.k
+        edges = [0.0, *(float(t) for t in ts), float(tf)]
+        u = self.u0
+        z = z0
+        psis, zsw, fms, dfs = [], [], [], []
+        last = None
+        for i in range(k + 1):
+            try:
+                r = self.flow.with_structure(edges[i], z, (), edges[i + 1], prm, u)
+            except Exception:
+                if not self.reject_flow_errors:
+                    raise
+                return rejected(m)
+            self.nflows += 1
+            if not r.success:
+                return rejected(m)
+            psis.append(r.stm)
+            z = r.zf
+            last = r
+            if i < k:
+                zsw.append(z)
+                fms.append(r.dzf_dtf)  # f^-(ts_i): rhs with the throttle before the switch
+                dfs.append(r.dzf_dtf - self.model.rhs_fn(z, prm, 1.0 - u))
+                u = 1.0 - u
+        n2 = z0.size
+
+        def prop(a: int, b: int) -> np.ndarray:  # Phi(edge b, edge a) = Psi_{b-1} ... Psi_a
+            P = np.eye(n2)
+            for j in range(a, b):
+                P = psis[j] @ P
+            return P
+
+        dzf_dts = np.zeros((n2, k))
+        for i in range(k):
+            dzf_dts[:, i] = prop(i + 1, k + 1) @ dfs[i]
+        res = FlowResult(zf=z, arcs=[], switch_times=np.asarray(ts, float), t0=0.0, tf=tf, u0=self.u0,
+                         stm=prop(0, k + 1), dzf_dtf=last.dzf_dtf, dzf_dts=dzf_dts)
+        zf = z
+        F, J = np.zeros(m), np.zeros((m, m))
+        dz = final_sensitivity(res, n, k, m, self.free_tf)
+        row = self._terminal_rows(zf, dz, F, J)
+        for j in range(k):
+            S, dS, _ = self.model.switching_grad_fn(zsw[j], prm)
+            F[row + j] = S
+            J[row + j, :n] = dS @ prop(0, j + 1)[:, n:]
+            for i in range(j):
+                J[row + j, n + i] = dS @ (prop(i + 1, j + 1) @ dfs[i])
+            J[row + j, n + j] = dS @ fms[j]
+        if self.free_tf:
+            F[-1], J[-1] = hamiltonian_row(self.model, zf, prm, u, dz, n)
+        return F, J
+
+
 class PolarShooting(SwitchedShooting):
     """Shooting function of the structure ``u0, ts, tf`` for one problem and thrust level.
 
@@ -286,6 +353,7 @@ class PolarShooting(SwitchedShooting):
 
     #: a flow failure propagates (the admissibility test keeps the switching times valid)
     reject_flow_errors = False
+    chain_arcs = True
 
     def __init__(self, scaled: Scaled, u0: float, nswitch: int, tf: float | None, tol: float = 1e-13) -> None:
         super().__init__(polar_flow(tol), u0, nswitch, tf)
