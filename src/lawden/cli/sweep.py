@@ -43,12 +43,11 @@ def sweep(
 
     With --table, compute the transfer table of the catalog STUDY_FILE (resumable too).
     """
-    import concurrent.futures as cf
     import contextlib
     import logging
 
     from lawden.errors import InvalidInputError
-    from lawden.study import SerialExecutor, dask_executor, load_study, run_study
+    from lawden.study import load_study, run_study
 
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     chosen = [n for n, v in (("--workers", workers), ("--scheduler", scheduler),
@@ -61,16 +60,7 @@ def sweep(
     study = load_study(study_file)
     out = prepare_output(out or Path(f"{study.name}.csv"))
     with contextlib.ExitStack() as stack:
-        if scheduler is not None or local_cluster is not None:
-            try:
-                executor = stack.enter_context(dask_executor(scheduler=scheduler, local_cluster=local_cluster))
-            except ImportError as exc:
-                typer.echo(f"error: {exc}", err=True)
-                raise typer.Exit(2) from None
-        elif serial:
-            executor = SerialExecutor()
-        else:
-            executor = stack.enter_context(cf.ProcessPoolExecutor(max_workers=workers))
+        executor = _executor(stack, workers, scheduler, local_cluster, serial)
         on_row = None
         if sys.stdout.isatty():  # a progress bar only on a terminal
             from rich.progress import (
@@ -112,12 +102,11 @@ def sweep(
 def _table(catalog: Path, out: Path | None, objects: int | None, dates_days: list[float] | None,
            workers: int | None, scheduler: str | None, local_cluster: int | None, serial: bool) -> None:
     """``--table``: the transfer table of a GTOC9 catalog on the chosen executor."""
-    import concurrent.futures as cf
     import contextlib
 
     from lawden.constants import DAY
     from lawden.debris.catalog import read_gtoc9
-    from lawden.study import SerialExecutor, dask_executor, transfer_table
+    from lawden.study import transfer_table
 
     objs = read_gtoc9(catalog)
     if objects is not None:
@@ -125,16 +114,7 @@ def _table(catalog: Path, out: Path | None, objects: int | None, dates_days: lis
     dates = [d * DAY for d in (dates_days or [0.0])]
     out = prepare_output(out or catalog.with_name(catalog.stem + "-table.csv"))
     with contextlib.ExitStack() as stack:
-        if scheduler is not None or local_cluster is not None:
-            try:
-                executor = stack.enter_context(dask_executor(scheduler=scheduler, local_cluster=local_cluster))
-            except ImportError as exc:
-                typer.echo(f"error: {exc}", err=True)
-                raise typer.Exit(2) from None
-        elif serial:
-            executor = SerialExecutor()
-        else:
-            executor = stack.enter_context(cf.ProcessPoolExecutor(max_workers=workers))
+        executor = _executor(stack, workers, scheduler, local_cluster, serial)
         res = transfer_table(objs, out, dates=dates, executor=executor)
     typer.echo(res.summary())
     typer.echo(f"{res.n_objects} objects, {res.n_dates} dates, {res.n_departures_run} departures computed, "
@@ -143,5 +123,22 @@ def _table(catalog: Path, out: Path | None, objects: int | None, dates_days: lis
     if not res.success:
         raise typer.Exit(1)
 
+
+
+def _executor(stack, workers, scheduler, local_cluster, serial):
+    """The executor chosen on the command line, entered on ``stack`` (Dask, serial or processes)."""
+    import concurrent.futures as cf
+
+    from lawden.study import SerialExecutor, dask_executor
+
+    if scheduler is not None or local_cluster is not None:
+        try:
+            return stack.enter_context(dask_executor(scheduler=scheduler, local_cluster=local_cluster))
+        except ImportError as exc:
+            typer.echo(f"error: {exc}", err=True)
+            raise typer.Exit(2) from None
+    if serial:
+        return SerialExecutor()
+    return stack.enter_context(cf.ProcessPoolExecutor(max_workers=workers))
 
 __all__ = ["sweep"]
