@@ -21,35 +21,39 @@ import numpy as np
 from lawden.lowthrust.problem import earth_mars, gto_geo
 from lawden.lowthrust.shooting import fd_jacobian
 from lawden.lowthrust.solve import (
-    random_costate,
-    solve_energy,
+    energy_from_random,
     solve_fuel,
     solve_time,
     transcription,
 )
 
 
-def earth_mars_random(n: int, seed: int = 12345) -> None:
+def earth_mars_random(n: int, seed: int = 12345, draws: int = 5) -> None:
+    """First-draw success and success with up to ``draws`` draws (retry on a fresh random
+    costate when minimum energy does not converge), both reported."""
     pb = earth_mars()
     tr = transcription(pb, "cartesian", "energy")
     tr.flow.compile()
     transcription(pb, "cartesian", "fuel").flow.compile()
     transcription(pb, "cartesian", "fuel", True).flow.compile()
     rng = np.random.default_rng(seed)
-    times, masses, ok = [], [], 0
+    times, masses, ok, first, used = [], [], 0, 0, []
     for _ in range(n):
-        p0 = random_costate(tr.n, rng)
         t = time.perf_counter()
-        e = solve_energy(pb, "cartesian", p0)
+        e, k = energy_from_random(pb, "cartesian", rng, draws=draws)
         f = solve_fuel(pb, "cartesian", energy=e) if e.success else e
         dt = time.perf_counter() - t
         good = f.success and f.eps == 0.0 and abs(f.final_mass_kg - 603.935) < 0.05
         ok += good
+        first += good and k == 1
+        used.append(k)
         times.append(dt)
         if good:
             masses.append(f.final_mass_kg)
-    print(f"Earth->Mars from {n} random costates: success {ok}/{n} = {100 * ok / n:.0f} %, "
-          f"median wall time {statistics.median(times):.2f} s (warm, compiled), "
+    print(f"Earth->Mars from {n} random costates: first-draw success {first}/{n} = {100 * first / n:.0f} %, "
+          f"success with up to {draws} draws {ok}/{n} = {100 * ok / n:.0f} % "
+          f"({sum(used) - n} retries in all), median wall time {statistics.median(times):.2f} s "
+          f"(warm, compiled, retries included), "
           f"final mass {np.mean(masses) if masses else float('nan'):.4f} kg")
 
 
@@ -94,9 +98,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--n", type=int, default=100)
     ap.add_argument("--ladder", action="store_true")
+    ap.add_argument("--draws", type=int, default=5)
+    ap.add_argument("--skip-stm", action="store_true", help="skip the Jacobian timing")
     a = ap.parse_args()
-    stm_vs_fd()
-    earth_mars_random(a.n)
+    if not a.skip_stm:
+        stm_vs_fd()
+    earth_mars_random(a.n, draws=a.draws)
     if a.ladder:
         ladder()
 

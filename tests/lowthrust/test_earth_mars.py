@@ -12,7 +12,13 @@ from scipy.integrate import solve_ivp
 from lawden.lowthrust.mapping import map_costate
 from lawden.lowthrust.problem import earth_mars
 from lawden.lowthrust.shooting import newton
-from lawden.lowthrust.solve import random_costate, solve_energy, solve_fuel, transcription
+from lawden.lowthrust.solve import (
+    energy_from_random,
+    random_costate,
+    solve_energy,
+    solve_fuel,
+    transcription,
+)
 
 PUBLISHED_KG = 603.935
 
@@ -76,3 +82,13 @@ def test_cartesian_and_mee_agree(fuel):
     m_mee = fr.zf[6] * pb.m0
     assert abs(m_mee - f.final_mass_kg) < 0.01
     assert fr.structure == f.structure
+
+
+def test_energy_from_random_reports_draws(fuel):
+    """Retry on a fresh draw: another seed reaches the same minimum-energy extremal as the
+    fixture's draw (same final mass to 0.01 kg, 556.53 kg measured), k counts the draws."""
+    pb, e0, _ = fuel
+    e, k = energy_from_random(pb, "cartesian", np.random.default_rng(12345), draws=5)
+    assert e.success and 1 <= k <= 5
+    assert e.residual_norm < 1e-9
+    assert abs(e.final_mass_kg - e0.final_mass_kg) < 0.01

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
-from lawden.errors import InvalidInputError
+from lawden.errors import InvalidInputError, check_positive
 from lawden.orbits.izzo import LambertConvergenceError
 
 log = logging.getLogger(__name__)
@@ -43,11 +43,31 @@ log = logging.getLogger(__name__)
 _STATE_NAMES = ("r", "phi", "v", "gamma", "m")
 
 
-def _lambert(mu: float, r1: np.ndarray, r2: np.ndarray, tof: float) -> tuple[np.ndarray, np.ndarray]:
-    """Zero-revolution prograde Lambert arc (Izzo 2015 via :func:`lawden.orbits.lambert.lambert`)."""
-    from lawden.orbits.lambert import lambert
+def _lambert(mu: float, r1: tuple, r2: tuple, tof: float) -> tuple:
+    """Zero-revolution prograde Lambert arc (Izzo 2015), planar positions ``(x, y, 0)`` [m].
 
-    return lambert(r1, r2, tof, mu, prograde=True, revs=0)
+    The same kernel and checks as :func:`lawden.orbits.lambert.lambert` (``izzo2015``
+    back-end: positive ``tof`` and ``mu``, finite nonzero positions, not collinear), done on
+    plain floats: the NLP calls it about a thousand times per solve.
+    """
+    from lawden.orbits.izzo import izzo2015
+    from lawden.orbits.lambert import COLLINEAR_SIN_TOL
+
+    tof = check_positive("tof", tof, "s")
+    mu = check_positive("mu", mu, "m^3/s^2")
+    a1, b1, c1 = (float(q) for q in r1)
+    a2, b2, c2 = (float(q) for q in r2)
+    n1, n2 = a1 * a1 + b1 * b1 + c1 * c1, a2 * a2 + b2 * b2 + c2 * c2
+    for name, r, nn in (("r1", r1, n1), ("r2", r2, n2)):
+        if not math.isfinite(nn):
+            raise InvalidInputError(name, r, "a position vector of 3 finite numbers in m")
+        if not nn > 0.0:
+            raise InvalidInputError(name, r, "a nonzero position vector in m")
+    hx, hy, hz = b1 * c2 - c1 * b2, c1 * a2 - a1 * c2, a1 * b2 - b1 * a2
+    if math.sqrt(hx * hx + hy * hy + hz * hz) / math.sqrt(n1 * n2) < COLLINEAR_SIN_TOL:
+        raise InvalidInputError("r2", r2, "a position not collinear with r1 (transfer angle 0 or 180 deg "
+                                "leaves the transfer plane undefined)")
+    return izzo2015((a1, b1, c1), (a2, b2, c2), tof, mu, 0, True, True)
 
 
 @dataclass(frozen=True)
@@ -74,7 +94,7 @@ class BiImpulse:
     costate_method : str
         How ``costate0`` was obtained.
     nlp_evaluations : int
-        Lambert solves used by the NLP.
+        Lambert solves used by the NLP (points revisited by Nelder-Mead are not solved again).
     """
 
     theta_f: float
@@ -132,15 +152,20 @@ def _optimize(x0, m0, r_f, v_f, mu, v_e, guess=None) -> tuple[float, float, int]
     a_h = 0.5 * (r0 + r_f)
     t_h = math.pi * math.sqrt(a_h**3 / mu)  # Hohmann half period: scale of the search box
     neval = 0
+    memo: dict[tuple[float, float], float] = {}  # Nelder-Mead revisits points (restarts, shrinks)
 
     def negm(y):
         nonlocal neval
-        neval += 1
-        th, tof = y
+        th, tof = float(y[0]), float(y[1])
         if not (1e-3 < th < 2 * math.pi - 1e-3) or tof <= 1.0:
             return 1e30
+        key = (th, tof)
+        if key in memo:
+            return memo[key]
+        neval += 1
         mf = _final_mass(x0, m0, th, tof, r_f, v_f, mu, v_e)
-        return -mf / m0 if math.isfinite(mf) else 1e30
+        memo[key] = out = -mf / m0 if math.isfinite(mf) else 1e30
+        return out
 
     if guess is None:
         best = (1e30, None)

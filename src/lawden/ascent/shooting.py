@@ -38,6 +38,7 @@ from __future__ import annotations
 import functools
 import logging
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -142,6 +143,14 @@ class ShootingSolution:
 #    targets, 3-D; the touch point shares the state and the admissibility test): a rejected
 #    point, the admissible-unknowns test, d zf / d y, the Hamiltonian row, and the multi-arc
 #    template SwitchedShooting (switching rows ``S(ts_j) = 0``, ``H(tf) = 0`` if free).
+
+
+@functools.cache
+def polar_plain_flow(tol: float = 1e-13):
+    """Compiled state-only flow of :func:`polar_model` (no STM; residual evaluations, cached per tol)."""
+    from lawden.pmp import Flow
+
+    return Flow(polar_model(), tol=tol, stm=False, max_switches=20)
 
 
 def rejected(m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -317,8 +326,7 @@ class SwitchedShooting(StructuredShooting):
         dzf_dts = np.zeros((n2, k))
         for i in range(k):
             dzf_dts[:, i] = prop(i + 1, k + 1) @ dfs[i]
-        res = FlowResult(zf=z, arcs=[], switch_times=np.asarray(ts, float), t0=0.0, tf=tf, u0=self.u0,
-                         stm=prop(0, k + 1), dzf_dtf=last.dzf_dtf, dzf_dts=dzf_dts)
+        res = SimpleNamespace(stm=prop(0, k + 1), dzf_dtf=last.dzf_dtf, dzf_dts=dzf_dts)
         zf = z
         F, J = np.zeros(m), np.zeros((m, m))
         dz = final_sensitivity(res, n, k, m, self.free_tf)
@@ -333,6 +341,48 @@ class SwitchedShooting(StructuredShooting):
         if self.free_tf:
             F[-1], J[-1] = hamiltonian_row(self.model, zf, prm, u, dz, n)
         return F, J
+
+
+    def _residual_chained(self, y: np.ndarray, flow) -> np.ndarray:
+        """Residual F (m,) alone, from one state-only flow per arc (no variational equations).
+
+        The same rows as :meth:`__call__`; used for the evaluations where MINPACK does not
+        ask for a Jacobian.  The final extended state is kept in ``self.last_zf = (y, zf)``.
+        """
+        y = np.asarray(y, float)
+        lam0, ts, tf = self.split(y)
+        n, k = self.n, self.k
+        m = n + k + (1 if self.free_tf else 0)
+        if inadmissible(y, ts, tf):
+            return rejected(m)[0]
+        prm = self.prm
+        z = np.concatenate([self.x0, lam0])
+        edges = [0.0, *(float(t) for t in ts), float(tf)]
+        u = self.u0
+        zsw = []
+        for i in range(k + 1):
+            try:
+                r = flow.with_structure(edges[i], z, (), edges[i + 1], prm, u)
+            except Exception:
+                if not self.reject_flow_errors:
+                    raise
+                return rejected(m)[0]
+            self.nflows += 1
+            if not r.success:
+                return rejected(m)[0]
+            z = r.zf
+            if i < k:
+                zsw.append(z)
+                u = 1.0 - u
+        F, J = np.zeros(m), np.zeros((m, m))
+        dz = np.zeros((2 * n, m))
+        row = self._terminal_rows(z, dz, F, J)
+        for j in range(k):
+            F[row + j] = self.model.switching_grad_fn(zsw[j], prm)[0]
+        if self.free_tf:
+            F[-1] = float(self.model.hamiltonian_fn(z, prm, u)[0])
+        self.last_zf = (y.copy(), z.copy())
+        return F
 
 
 class PolarShooting(SwitchedShooting):
@@ -386,18 +436,26 @@ class PolarShooting(SwitchedShooting):
         """MINPACK hybrj with the exact Jacobian (:func:`lawden.pmp.solve_shooting`)."""
         from lawden.pmp import solve_shooting
 
-        sr = solve_shooting(self, np.asarray(y0, float), jac=True, method="hybr", xtol=xtol, maxfev=maxfev,
-                            ftol=1e-8)
+        # residual-only evaluations use the state-only flow; MINPACK asks for the exact
+        # Jacobian (STM flow) only where it needs one
+        plain = polar_plain_flow(self.flow.tol)
+        self.last_zf = None
+        sr = solve_shooting(lambda y: self._residual_chained(y, plain), np.asarray(y0, float),
+                            jac=lambda y: self(y)[1], method="hybr", xtol=xtol, maxfev=maxfev, ftol=1e-8)
         F = np.asarray(sr.fun, float)
         p0, ts, tf = self.split(sr.x)
         rn = float(np.linalg.norm(F))
         ok = bool(sr.success and np.all(np.isfinite(F)) and rn < 1e-8)
-        res = self.final_state(sr.x) if ok else None
+        zf = None
+        if ok:
+            last = self.last_zf
+            # the residual sr.fun was computed from this flow at sr.x: do not flow it again
+            zf = last[1] if last is not None and np.array_equal(last[0], sr.x) else self.final_state(sr.x).zf
         msg = f"converged: |F| = {rn:.2e}" if ok else sr.message
         return ShootingSolution(
             success=ok, message=msg, p0=p0.copy(), structure=Structure(self.u0, ts.copy(), tf),
             free_tf=self.free_tf, fun=F, residual_norm=rn, nfev=sr.nfev, njev=sr.njev, nflows=self.nflows,
-            zf=res.zf if res is not None else np.full(2 * N, np.nan), scaled=self.s,
+            zf=zf if zf is not None else np.full(2 * N, np.nan), scaled=self.s,
         )
 
 

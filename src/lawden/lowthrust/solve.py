@@ -19,7 +19,7 @@ from lawden.results import Result, Status
 log = logging.getLogger(__name__)
 
 __all__ = ["LowThrustResult", "solve_energy", "solve_fuel", "solve_time", "thrust_ladder", "solve", "solve_case", "random_costate",
-           "default_costate"]
+           "default_costate", "energy_from_random"]
 
 _TRANSCRIPTIONS: dict = {}
 
@@ -130,9 +130,15 @@ def solve_energy(problem: LowThrustProblem, elements="cartesian", p0=None, *, to
     y0 = default_costate(tr) if p0 is None else np.asarray(p0, float)
     sol = newton(tr, y0, 1.0, method=method, maxfev=maxfev)
     if not sol["success"] and method == "lm":
-        sol2 = newton(tr, sol["x"], 1.0, method="hybr", maxfev=maxfev)
-        if sol2["residual_norm"] < sol["residual_norm"]:
-            sol = sol2
+        # hybr from where lm stalled, then hybr from the original guess: the two methods
+        # fail on different draws (measured, Earth -> Mars, 20 seeded draws: lm alone 11,
+        # hybr alone 11, lm then hybr from p0 15 converge; docs/design/lowthrust.md)
+        for start in (sol["x"], y0):
+            sol2 = newton(tr, start, 1.0, method="hybr", maxfev=maxfev)
+            if sol2["residual_norm"] < sol["residual_norm"]:
+                sol = sol2
+            if sol["success"]:
+                break
     hist = [{"eps": 1.0, "success": sol["success"], "residual_norm": sol["residual_norm"],
              "nfev": sol["nfev"]}]
     return _result(tr, sol, 1.0, hist, t)
@@ -390,6 +396,24 @@ def random_costate(n: int, rng) -> np.ndarray:
     p0 = rng.uniform(-1.0, 1.0, n + 1)
     p0[-1] = -0.1 * abs(p0[-1])
     return p0
+
+
+def energy_from_random(problem: LowThrustProblem, elements="cartesian", rng=None, *,
+                       draws: int = 5, tol: float = 1e-12) -> tuple[LowThrustResult, int]:
+    """Minimum energy from random costates (:func:`random_costate`), retried on a fresh draw.
+
+    Returns ``(result, k)`` with ``k`` the number of draws used (1 = first draw); the
+    result of the last draw if none of the ``draws`` converges (``success`` False).
+    """
+    if rng is None:
+        rng = np.random.default_rng()
+    tr0 = transcription(problem, elements, "energy", False, tol)
+    res = None
+    for k in range(1, int(draws) + 1):
+        res = solve_energy(problem, elements, random_costate(tr0.n, rng), tol=tol)
+        if res.success:
+            return res, k
+    return res, int(draws)
 
 
 def solve_case(case, objective: str, elements: str):
