@@ -15,6 +15,7 @@ Run: ``/tmp/venv/bin/python benchmarks/ascent_vs_direct.py [--quick]``
 from __future__ import annotations
 
 import argparse
+import math
 import time
 
 from lawden.ascent.direct import solve_direct, structure_from_limits
@@ -43,6 +44,9 @@ def _row(label, wall, mass, dr, dv, nflows, extra=""):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="skip the structure-free throttle-mode solves")
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="time every warm solve this many times and keep the fastest (both methods alike: "
+                         "the machine is shared, the minimum is the least disturbed run)")
     args = ap.parse_args()
     solve = _indirect()
     for name, (problem, h_min, ref) in CASES.items():
@@ -50,9 +54,11 @@ def main() -> None:
         t_ind = m_ind = None
         if solve is not None:
             for tag in ("cold", "warm"):
-                t0 = time.perf_counter()
-                res = solve(problem)
-                wall = time.perf_counter() - t0
+                wall = math.inf
+                for _ in range(1 if tag == "cold" else max(1, args.repeat)):
+                    t0 = time.perf_counter()
+                    res = solve(problem)
+                    wall = min(wall, time.perf_counter() - t0)
                 chk = res.verification.get("checks", {})
                 dr = chk.get("repropagation_r_m", [float("nan")])[0]
                 dv = chk.get("repropagation_v_mps", [float("nan")])[0]
@@ -64,9 +70,11 @@ def main() -> None:
         if not args.quick:
             runs.append(("direct throttle N=100 + refine", dict(n_intervals=100, refine=True)))
         for label, kw in runs:
-            t0 = time.perf_counter()
-            d = solve_direct(problem, min_altitude=h_min, **kw)
-            wall = time.perf_counter() - t0
+            wall = math.inf
+            for _ in range(max(1, args.repeat)):
+                t0 = time.perf_counter()
+                d = solve_direct(problem, min_altitude=h_min, **kw)
+                wall = min(wall, time.perf_counter() - t0)
             _row(label, wall, d.final_mass, d.terminal_residual_r_m, d.terminal_residual_v_mps, d.nflows,
                  f"  IPOPT {d.ipopt_status} ({d.iterations} it, nfev={d.nfev})")
             arcs = ", ".join(f"{a['kind']} {a['end_s'] - a['start_s']:.2f} s" for a in d.arcs)
