@@ -28,7 +28,7 @@ from lawden.lowthrust.solve import (
 )
 
 
-def earth_mars_random(n: int, seed: int = 12345, draws: int = 5) -> None:
+def earth_mars_random(n: int, seed: int = 12345, draws: int = 5, jac: str = "fd") -> None:
     """First-draw success and success with up to ``draws`` draws (retry on a fresh random
     costate when minimum energy does not converge), both reported."""
     pb = earth_mars()
@@ -40,8 +40,8 @@ def earth_mars_random(n: int, seed: int = 12345, draws: int = 5) -> None:
     times, masses, ok, first, used = [], [], 0, 0, []
     for _ in range(n):
         t = time.perf_counter()
-        e, k = energy_from_random(pb, "cartesian", rng, draws=draws)
-        f = solve_fuel(pb, "cartesian", energy=e) if e.success else e
+        e, k = energy_from_random(pb, "cartesian", rng, draws=draws, jac=jac)
+        f = solve_fuel(pb, "cartesian", energy=e, jac=jac) if e.success else e
         dt = time.perf_counter() - t
         good = f.success and f.eps == 0.0 and abs(f.final_mass_kg - 603.935) < 0.05
         ok += good
@@ -50,7 +50,7 @@ def earth_mars_random(n: int, seed: int = 12345, draws: int = 5) -> None:
         times.append(dt)
         if good:
             masses.append(f.final_mass_kg)
-    print(f"Earth->Mars from {n} random costates: first-draw success {first}/{n} = {100 * first / n:.0f} %, "
+    print(f"Earth->Mars from {n} random costates (jac={jac}): first-draw success {first}/{n} = {100 * first / n:.0f} %, "
           f"success with up to {draws} draws {ok}/{n} = {100 * ok / n:.0f} % "
           f"({sum(used) - n} retries in all), median wall time {statistics.median(times):.2f} s "
           f"(warm, compiled, retries included), "
@@ -99,11 +99,12 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=100)
     ap.add_argument("--ladder", action="store_true")
     ap.add_argument("--draws", type=int, default=5)
+    ap.add_argument("--jac", choices=["stm", "fd"], default="fd", help="Jacobian of the energy and eps-ladder solves")
     ap.add_argument("--skip-stm", action="store_true", help="skip the Jacobian timing")
     a = ap.parse_args()
     if not a.skip_stm:
         stm_vs_fd()
-    earth_mars_random(a.n, draws=a.draws)
+    earth_mars_random(a.n, draws=a.draws, jac=a.jac)
     if a.ladder:
         ladder()
 

@@ -184,11 +184,12 @@ def fd_jacobian(tr: Transcription, y, eps: float = 1.0, rel: float = 1e-7):
 
 
 def newton(tr: Transcription, y0, eps: float = 1.0, xtol: float = 1e-12, maxfev: int = 200,
-           method: str = "hybr", ftol: float = 1e-9, jac: str = "stm") -> dict:
+           method: str = "hybr", ftol: float = 1e-9, jac: str = "stm", factor: float = 100.0) -> dict:
     """Solve ``tr.residual(y, eps) = 0`` with MINPACK (scipy ``root``).
 
     ``jac="stm"``: exact Jacobian from the variational equations (with switching jumps);
-    ``jac="fd"``: forward differences on the plain flow.
+    ``jac="fd"``: forward differences on the plain flow.  ``factor``: MINPACK's initial
+    step bound (100, its default).
     Returns a dict ``x, fun, success, message, nfev, residual_norm, seconds``.
     """
     t = _time.perf_counter()
@@ -204,10 +205,10 @@ def newton(tr: Transcription, y0, eps: float = 1.0, xtol: float = 1e-12, maxfev:
     try:
         if method == "lm":
             sol = root(fun, np.asarray(y0, float), jac=True, method="lm",
-                       options={"xtol": xtol, "ftol": 1e-14, "maxiter": maxfev})
+                       options={"xtol": xtol, "ftol": 1e-14, "maxiter": maxfev, "factor": factor})
         else:
             sol = root(fun, np.asarray(y0, float), jac=True, method="hybr",
-                       options={"xtol": xtol, "maxfev": maxfev})
+                       options={"xtol": xtol, "maxfev": maxfev, "factor": factor})
         x, msg = sol.x, str(sol.message)
     except (ValueError, FloatingPointError, np.linalg.LinAlgError) as exc:  # pragma: no cover
         x, msg = np.asarray(y0, float), f"solver error: {exc}"

@@ -121,20 +121,24 @@ def default_costate(tr: Transcription) -> np.ndarray:
 
 
 def solve_energy(problem: LowThrustProblem, elements="cartesian", p0=None, *, tol=1e-12,
-                 method="lm", maxfev=300) -> LowThrustResult:
-    """Minimum energy (eps = 1) at fixed final time from ``p0`` (engine costate, p = -lam)."""
+                 method="lm", maxfev=300, jac="fd") -> LowThrustResult:
+    """Minimum energy (eps = 1) at fixed final time from ``p0`` (engine costate, p = -lam).
+
+    ``jac``: "fd" (forward differences on the plain flow, the default: 2.4x cheaper than
+    one STM flow on Earth -> Mars, benchmarks/lowthrust.py) or "stm" (variational equations)."""
     t = _time.perf_counter()
     if problem.tof is None:
         raise InvalidInputError("problem.tof", None, "a fixed time of flight for minimum energy")
     tr = transcription(problem, elements, "energy", False, tol)
     y0 = default_costate(tr) if p0 is None else np.asarray(p0, float)
-    sol = newton(tr, y0, 1.0, method=method, maxfev=maxfev)
+    sol = newton(tr, y0, 1.0, method=method, maxfev=maxfev, jac=jac)
     if not sol["success"] and method == "lm":
-        # hybr from where lm stalled, then hybr from the original guess: the two methods
-        # fail on different draws (measured, Earth -> Mars, 20 seeded draws: lm alone 11,
-        # hybr alone 11, lm then hybr from p0 15 converge; docs/design/lowthrust.md)
-        for start in (sol["x"], y0):
-            sol2 = newton(tr, start, 1.0, method="hybr", maxfev=maxfev)
+        # lm and hybr fail on different draws, and MINPACK's step bound (factor) and lm's
+        # xtol matter on the rest (Earth -> Mars, first 20 draws of seed 12345: lm then
+        # hybr 11 converge, with these fallbacks 20; docs/design/lowthrust.md)
+        for start, m, xt, fac in ((sol["x"], "hybr", 1e-12, 100.0), (y0, "hybr", 1e-12, 100.0),
+                                  (y0, "hybr", 1e-12, 0.1), (y0, "lm", 1.49e-8, 100.0)):
+            sol2 = newton(tr, start, 1.0, method=m, maxfev=maxfev, jac=jac, xtol=xt, factor=fac)
             if sol2["residual_norm"] < sol["residual_norm"]:
                 sol = sol2
             if sol["success"]:
@@ -151,7 +155,7 @@ class _Step(Result):
     x: np.ndarray | None = None
 
 
-def eps_ladder(tr: Transcription, y, eps0=1.0, eps_end=1e-4, factor=0.2, maxfev=100):
+def eps_ladder(tr: Transcription, y, eps0=1.0, eps_end=1e-4, factor=0.2, maxfev=100, jac="fd"):
     """Continuation in eps from ``eps0`` to ``eps_end`` on :func:`lawden.pmp.continuation`.
 
     The continuation parameter is q = log10(eps) (steps of log10(1/factor), halved on
@@ -161,7 +165,7 @@ def eps_ladder(tr: Transcription, y, eps0=1.0, eps_end=1e-4, factor=0.2, maxfev=
     from lawden.pmp import continuation
 
     def step(q, y_guess):
-        sol = newton(tr, y_guess, 10.0**q, method="hybr", maxfev=maxfev)
+        sol = newton(tr, y_guess, 10.0**q, method="hybr", maxfev=maxfev, jac=jac)
         return _Step(success=sol["success"], status=0 if sol["success"] else 2, message=sol["message"],
                      nfev=sol["nfev"], residual_norm=sol["residual_norm"], x=sol["x"])
 
@@ -185,7 +189,7 @@ def verify(tr: Transcription, y, eps: float = 0.0, rtol: float = 1e-8):
 
 
 def solve_fuel(problem: LowThrustProblem, elements="cartesian", p0=None, *, tol=1e-12,
-               eps_end=1e-3, energy: LowThrustResult | None = None) -> LowThrustResult:
+               eps_end=1e-3, energy: LowThrustResult | None = None, jac="fd") -> LowThrustResult:
     """Minimum fuel: minimum energy, the eps ladder, then the bang-bang solve at eps = 0.
 
     The final solve integrates the eps = 0 flow with switching times located by events on
@@ -193,13 +197,13 @@ def solve_fuel(problem: LowThrustProblem, elements="cartesian", p0=None, *, tol=
     """
     t = _time.perf_counter()
     if energy is None:
-        energy = solve_energy(problem, elements, p0, tol=tol)
+        energy = solve_energy(problem, elements, p0, tol=tol, jac=jac)
     hist = list(energy.history)
     tr = transcription(problem, elements, "fuel", False, tol)
     y = -np.asarray(energy.costate0, float)
     if not energy.success:
         return _fail(energy, "minimum energy did not converge", hist, t)
-    y, eps, h2, ok = eps_ladder(tr, y, 1.0, eps_end)
+    y, eps, h2, ok = eps_ladder(tr, y, 1.0, eps_end, jac=jac)
     hist += h2
     if not ok:
         r = _result(tr, newton(tr, y, eps, maxfev=1), eps, hist, t)
@@ -399,7 +403,7 @@ def random_costate(n: int, rng) -> np.ndarray:
 
 
 def energy_from_random(problem: LowThrustProblem, elements="cartesian", rng=None, *,
-                       draws: int = 5, tol: float = 1e-12) -> tuple[LowThrustResult, int]:
+                       draws: int = 5, tol: float = 1e-12, jac="fd") -> tuple[LowThrustResult, int]:
     """Minimum energy from random costates (:func:`random_costate`), retried on a fresh draw.
 
     Returns ``(result, k)`` with ``k`` the number of draws used (1 = first draw); the
@@ -410,7 +414,7 @@ def energy_from_random(problem: LowThrustProblem, elements="cartesian", rng=None
     tr0 = transcription(problem, elements, "energy", False, tol)
     res = None
     for k in range(1, int(draws) + 1):
-        res = solve_energy(problem, elements, random_costate(tr0.n, rng), tol=tol)
+        res = solve_energy(problem, elements, random_costate(tr0.n, rng), tol=tol, jac=jac)
         if res.success:
             return res, k
     return res, int(draws)
