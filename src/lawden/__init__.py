@@ -8,7 +8,7 @@ whose primer vector gives the optimal thrust direction.
 
 __version__ = "0.1.0"
 
-from lawden.errors import LawdenError, InvalidInputError, CaseFileError  # noqa: E402
+from lawden.errors import CaseFileError, InvalidInputError, LawdenError  # noqa: E402
 from lawden.results import Result  # noqa: E402
 
 __all__ = ["__version__", "LawdenError", "InvalidInputError", "CaseFileError", "Result"]
