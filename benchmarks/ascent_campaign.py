@@ -35,7 +35,7 @@ followed by a coast on the target orbit, verified; ``--no-fallback`` measures ``
 Once ``solve`` runs that fallback itself (``"final-coast"`` in ``result.continuations``), the
 campaign does not call it a second time.
 
-Run: ``/tmp/venv/bin/python benchmarks/ascent_campaign.py --cases 500 --seed 0 [--direct-fraction 0.1]
+Run: ``.venv/bin/python benchmarks/ascent_campaign.py --cases 500 --seed 0 [--direct-fraction 0.1]
 [--apogee-frac 0.6] [--final-time bi-impulse|optimal] [--no-fallback]``.
 """
 

@@ -9,7 +9,7 @@ mesh sizes; and for SSO also the structure-free throttle transcription (arcs det
 refined into phases.  Terminal residuals are those of a re-propagation of each solution
 (DOP853 for the direct one, the verifier's second integrator for the indirect one).
 
-Run: ``/tmp/venv/bin/python benchmarks/ascent_vs_direct.py [--quick]``
+Run: ``.venv/bin/python benchmarks/ascent_vs_direct.py [--quick]``
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ Prints, in one run:
 3. the beam method's gap to the exact method on 10 random 12-candidate GTOC9 sub-catalogs
    (5 debris, one year; seed 2026), with the exact method's certificate status.
 
-Run: ``/tmp/venv/bin/python benchmarks/debris.py`` (about 5 minutes on one core).
+Run: ``.venv/bin/python benchmarks/debris.py`` (about 5 minutes on one core).
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ rate is printed too.  heyoka keeps compiled code in an on-disk cache (``~/.cache
 second run compiles in a fraction of a second; ``--cold`` disables that cache for this process
 (true compile times).
 
-Run: ``/tmp/venv/bin/python benchmarks/flow_speed.py [--cold]`` (targets: >= 1000 flows/s warm,
+Run: ``.venv/bin/python benchmarks/flow_speed.py [--cold]`` (targets: >= 1000 flows/s warm,
 STM flow <= 3x plain, compile <= 3 s).
 """
 

@@ -13,7 +13,7 @@ worker do.  Printed per back-end, through the public API ``lawden.orbits.lambert
 
 then the ratios lamberthub / lawden.
 
-Run: ``/tmp/venv/bin/python benchmarks/lambert.py [--repeat N]`` (N fresh processes per
+Run: ``.venv/bin/python benchmarks/lambert.py [--repeat N]`` (N fresh processes per
 back-end for the cold figures, default 2; each lamberthub one takes 5-20 s).
 """
 

@@ -14,7 +14,7 @@ the cheap impulsive runner (Hohmann + optimal plane-change split) instead, which
 measures the machinery's overhead, not a solver's.  Then the transfer table of the
 first 100 GTOC9 objects (9900 ordered pairs x 2 dates), serial vs 2 workers.
 
-Run: /tmp/venv/bin/python benchmarks/sweep.py [--cases 200] [--workers 2] [--repeat K] [--no-table]
+Run: .venv/bin/python benchmarks/sweep.py [--cases 200] [--workers 2] [--repeat K] [--no-table]
 """
 
 from __future__ import annotations

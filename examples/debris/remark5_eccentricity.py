@@ -3,7 +3,7 @@
 For a few Table 4 transfers with T <= 61 days (departure at the mission start), compare the
 pre-optimized cost with (a) a circular drift and the rule inclination (lawden's model), (b) a
 circular drift with a free inclination, (c) a coaxial elliptical drift with a free inclination
-(`lawden.debris.elliptic`).  Run: /tmp/venv/bin/python examples/debris/remark5_eccentricity.py
+(`lawden.debris.elliptic`).  Run: .venv/bin/python examples/debris/remark5_eccentricity.py
 """
 
 from pathlib import Path
