@@ -34,6 +34,7 @@ import numpy as np
 from lawden.ascent.direct import (
     IPOPT_SUCCESS,
     IPOPT_TO_STATUS,
+    _empty,
     hs_defects,
     ipopt_solver,
     structure_iv,
@@ -47,10 +48,6 @@ log = logging.getLogger(__name__)
 __all__ = ["Direct3DResult", "solve_direct_3d"]
 
 NX = 7
-
-
-def _empty() -> np.ndarray:
-    return np.zeros(0)
 
 
 @dataclass

@@ -284,15 +284,18 @@ class Model:
 
         For a bang-bang model ``u=None`` means the maximizing throttle (``S > 0``).
         """
-        if self.bang_bang and u is None:
+        return self._at_throttle(self._cf_H, z, params, u)
+
+    def _at_throttle(self, cf: Any, z: Any, params: Any, u: float | None) -> np.ndarray:
+        """``cf`` at throttle ``u``; ``u=None``: the model's own throttle (the sign of S for a
+        bang-bang model, the clipped law's regime for a clamped one)."""
+        if u is None and self.bang_bang:
             z = np.asarray(z, dtype=float)
             S = self.switching_fn(z, params)
-            u0 = self._call(self._cf_H, z, params, 0.0)
-            u1 = self._call(self._cf_H, z, params, 1.0)
-            return np.where(S > 0, u1, u0)
-        if self.clamped and u is None:
-            return self._by_regime(self._cf_H, z, params)
-        return self._call(self._cf_H, z, params, u)
+            return np.where(S > 0, self._call(cf, z, params, 1.0), self._call(cf, z, params, 0.0))
+        if u is None and self.clamped:
+            return self._by_regime(cf, z, params)
+        return self._call(cf, z, params, u)
 
     def _by_regime(self, cf: Any, z: Any, params: Any) -> np.ndarray:
         z = np.asarray(z, dtype=float)
@@ -336,15 +339,7 @@ class Model:
 
     def rhs_fn(self, z: Any, params: Any, u: float | None = None) -> np.ndarray:
         """``dz/dt`` (2n,) or (2n, N); ``u=None`` on a bang-bang model means the sign of S."""
-        if self.bang_bang and u is None:
-            z = np.asarray(z, dtype=float)
-            S = self.switching_fn(z, params)
-            f0 = self._call(self._cf_rhs, z, params, 0.0)
-            f1 = self._call(self._cf_rhs, z, params, 1.0)
-            return np.where(S > 0, f1, f0)
-        if self.clamped and u is None:
-            return self._by_regime(self._cf_rhs, z, params)
-        return self._call(self._cf_rhs, z, params, u)
+        return self._at_throttle(self._cf_rhs, z, params, u)
 
 
 def _clamp_ab(u: float | None) -> tuple[float, float]:
