@@ -296,20 +296,8 @@ def _pvd_for_tf(sd: _Scaled, tf: float, c_guess: float, counter: _Counter, xtol:
     def g(c: float) -> float:
         return sgn * (_reduced_flow(sd, sgn * c, tf, counter)[1][1] - sd.vp)
 
-    lo = hi = abs(c_guess)
-    g_lo = g_hi = g(lo)
-    for _ in range(30):  # expand geometrically to a bracket
-        if g_lo <= 0.0 <= g_hi:
-            break
-        if g_hi < 0.0:
-            lo, g_lo = hi, g_hi
-            hi *= 4.0
-            g_hi = g(hi)
-        else:
-            hi, g_hi = lo, g_lo
-            lo /= 4.0
-            g_lo = g(lo)
-    else:
+    lo, g_lo, hi, g_hi, found = _expand_bracket(g, abs(c_guess), lambda x: 4.0 * x, lambda x: x / 4.0, 30)
+    if not found:
         return None
     if g_lo > 0.0 or g_hi < 0.0:
         return None
@@ -318,6 +306,28 @@ def _pvd_for_tf(sd: _Scaled, tf: float, c_guess: float, counter: _Counter, xtol:
     if g_hi == 0.0:
         return sgn * hi
     return sgn * float(brentq(g, lo, hi, xtol=xtol * hi, rtol=1e-10))
+
+
+def _expand_bracket(g, x0: float, grow, shrink, n: int) -> tuple[float, float, float, float, bool]:
+    """Bracket a root of an increasing ``g`` from ``x0``: move the upper end up by ``grow`` while
+    ``g < 0`` there, the lower end down by ``shrink`` while ``g > 0`` there, at most ``n`` steps.
+
+    Returns ``(lo, g(lo), hi, g(hi), found)`` with ``found`` meaning ``g(lo) <= 0 <= g(hi)``.
+    """
+    lo = hi = x0
+    g_lo = g_hi = g(lo)
+    for _ in range(n):
+        if g_lo <= 0.0 <= g_hi:
+            return lo, g_lo, hi, g_hi, True
+        if g_hi < 0.0:
+            lo, g_lo = hi, g_hi
+            hi = grow(hi)
+            g_hi = g(hi)
+        else:
+            hi, g_hi = lo, g_lo
+            lo = shrink(lo)
+            g_lo = g(lo)
+    return lo, g_lo, hi, g_hi, False
 
 
 def _bracket_solution(sd: _Scaled, guess: tuple[float, float], counter: _Counter, rtol: float) -> tuple[float, float]:
@@ -337,19 +347,8 @@ def _bracket_solution(sd: _Scaled, guess: tuple[float, float], counter: _Counter
         return (xf[0] - sd.hp) / (sd.hp - sd.h0)
 
     tf_min = max(sd.vh0 / sd.g0, 0.0)  # below it the coast starts at t0 (eq. 58 met at t0)
-    lo = hi = max(guess[1], 1.01 * tf_min, 1e-6)
-    g_lo = g_hi = g(lo)
-    for _ in range(80):
-        if g_lo <= 0.0 <= g_hi:
-            break
-        if g_hi < 0.0:
-            lo, g_lo = hi, g_hi
-            hi *= 2.0
-            g_hi = g(hi)
-        else:
-            hi, g_hi = lo, g_lo
-            lo = tf_min + 0.5 * (lo - tf_min)
-            g_lo = g(lo)
+    lo, g_lo, hi, g_hi, _ = _expand_bracket(g, max(guess[1], 1.01 * tf_min, 1e-6), lambda x: 2.0 * x,
+                                             lambda x: tf_min + 0.5 * (x - tf_min), 80)
     tf = float(brentq(g, lo, hi, xtol=rtol * hi, rtol=rtol)) if g_lo < 0.0 < g_hi else hi
     c = _pvd_for_tf(sd, tf, c_last[0], counter, rtol)
     sgn = 1.0 if sd.vp >= sd.vd0 else -1.0
