@@ -4,7 +4,7 @@ Prints: compile time (model + plain integrator + cfuncs, and the STM integrator)
 per second at tol 1e-12, the cost of one flow with its full STM (10x10 + dzf/dparams) relative
 to a plain flow, the same for the reduced STM variants a shooting needs (``stm="costate"``,
 the 4 shooting unknowns, ``stm_tol=1e-9``) and for the Magnus STM (``stm_method="magnus"``,
-full, on the recorded Taylor steps), and a peer measured in the same run: scipy's DOP853
+full, on the recorded Taylor steps, at three values of ``magnus_theta``), and a peer measured in the same run: scipy's DOP853
 on the same compiled RHS with an event on the switching function (rtol = atol = 1e-12).
 
 Flow costs are the minimum over interleaved repetitions of the **CPU time of this thread**
@@ -128,10 +128,10 @@ def main():
     t_compile_nc = time.perf_counter() - t
 
     t = time.perf_counter()
-    mag = {k: Flow(m, tol=1e-12, stm=True, stm_method="magnus", magnus_substeps=k) for k in (1, 2)}
+    mag = {k: Flow(m, tol=1e-12, stm=True, stm_method="magnus", magnus_theta=k) for k in (0.75, 0.5, 0.25)}
     for f in mag.values():
         f.compile()
-    t_compile_mag = time.perf_counter() - t
+    t_compile_mag = time.perf_counter() - t  # Jacobian cfunc + the compiled Magnus kernel (one for the three)
 
     r = plain(0.0, z0, tf, p)
     rs = stm(0.0, z0, tf, p)
@@ -150,7 +150,8 @@ def main():
     dt_plain = timeit(lambda: plain(0.0, z0, tf, p))
     dt_stm = timeit(lambda: stm(0.0, z0, tf, p))
     cpu = cpu_cost({"plain": plain, "full": stm, "costate": red, "lam4": red4, "loose": loose, "loose4": loose4,
-                    "nc": loose4nc, "mag1": mag[1], "mag2": mag[2]}, (0.0, z0, tf, p))
+                    "nc": loose4nc, "mag0.5": mag[0.5], "mag0.75": mag[0.75], "mag0.25": mag[0.25]},
+                   (0.0, z0, tf, p))
     dt_peer = timeit(lambda: dop853_flow(m, z0, tf, p), min_time=2.0, min_n=3)
     z_peer = dop853_flow(m, z0, tf, p)
 
@@ -165,7 +166,8 @@ def main():
           + ("  [cold: disk cache off]" if "--cold" in sys.argv else "  [heyoka disk cache on]"))
     print(f"compile: stm='costate' / 4 unknowns / stm_tol=1e-9 : {t_compile_red:.3f} / {t_compile_red4:.3f} / "
           f"{t_compile_loose:.3f} s; non-compact 4 unknowns at 1e-6 (opt-in): {t_compile_nc:.1f} s; "
-          f"Magnus (Jacobian cfunc): {t_compile_mag:.3f} s")
+          f"Magnus (Jacobian cfunc + compiled kernel): {t_compile_mag:.3f} s")
+    print(f"compile total, Magnus STM             : {t_compile_plain + t_compile_mag:7.3f} s   (plain flow + Magnus)")
     print(f"plain flow (warm, wall clock)          : {dt_plain * 1e6:9.1f} us -> {1 / dt_plain:8.0f} flows/s (target >= 1000)")
     print(f"flow with full STM (wall clock)        : {dt_stm * 1e6:9.1f} us -> ratio {dt_stm / dt_plain:5.2f} x plain")
     c0 = cpu["plain"]
@@ -174,7 +176,8 @@ def main():
     for key, label in (("full", "full STM 10x13 (stm=True)"), ("costate", 'stm="costate" (10x5)'),
                        ("lam4", "4 shooting unknowns (10x4)"), ("loose", 'stm="costate", stm_tol=1e-9'),
                        ("loose4", "4 unknowns, stm_tol=1e-6"), ("nc", "same, compact_mode=False"),
-                       ("mag2", "full 10x13, Magnus (default 2 sub)"), ("mag1", "full 10x13, Magnus, 1 substep")):
+                       ("mag0.75", "full 10x13, Magnus (default 3/4)"), ("mag0.5", "full 10x13, Magnus, theta 1/2"),
+                       ("mag0.25", "full 10x13, Magnus, theta 1/4")):
         print(f"CPU time, {label:29s}: {cpu[key] * 1e6:9.1f} us -> ratio {cpu[key] / c0:5.2f} x plain (target <= 3)"
               f"  STM rel. diff {stm_err[key]:.1e}")
     print(f"peer scipy DOP853 + event on S         : {dt_peer * 1e6:9.1f} us -> lawden plain is {dt_peer / dt_plain:6.1f} x faster")

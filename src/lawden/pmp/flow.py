@@ -50,8 +50,11 @@ log = logging.getLogger(__name__)
 _TIME_LIMIT = hy.taylor_outcome.time_limit
 _NAN = float("nan")
 _CACHE: weakref.WeakKeyDictionary[Model, dict[tuple, Any]] = weakref.WeakKeyDictionary()
-# Magnus STM: largest h ||A(mid)||_1 of a substep before its Taylor step is subdivided further
-_MAGNUS_THETA = 1.0
+# Magnus STM: the kernel computes the Jacobian itself when that takes at most this many
+# elementary operations (heyoka's decomposition of Model._cf_jac; the polar model: 184)
+_FUSE_MAX_OPS = 1000
+# the Gauss nodes of q equal substeps of a step, as fractions of it (q = 1..64)
+_NODE_FRACTIONS = [np.zeros(0)] + [((np.arange(q)[:, None] + magnus.GAUSS3) / q).reshape(-1) for q in range(1, 65)]
 
 
 @dataclass(frozen=True)
@@ -155,15 +158,23 @@ class Flow:
         variational equations, integrated with the state (any column
         selection, ``stm_tol``).  ``"magnus"``: the plain flow records its
         Taylor steps and the variational equation is integrated along them by
-        the sixth-order Magnus method (:mod:`lawden.pmp.magnus`): a few times
-        the cost of a plain flow, accurate to about 1e-9 relative with the
-        default ``magnus_substeps`` (docs/design/engine.md).  ``res.stm`` is
-        then always complete (every ``z`` column, whatever the selection); the
+        the sixth-order Magnus method (:mod:`lawden.pmp.magnus`, one compiled
+        kernel per model and column selection): about 3x the cost of a plain
+        flow on the SSO extremal, accurate to about 3e-9 relative there with the
+        default ``magnus_theta`` (docs/design/engine.md).  ``res.stm`` is then
+        always complete (every ``z`` column, whatever the selection); the
         parameter columns are those selected (the others ``nan``), and each
         costs a little (the linear system grows by one per parameter).  An STM
-        that overflows is reported in ``res.extra["stm_nonfinite"]``.
+        that overflows is reported in ``res.extra["stm_nonfinite"]``;
+        ``res.extra["magnus_substeps"]`` is the number of Magnus steps.
+    magnus_theta : float
+        Largest ``h ||A||_1`` of a Magnus step (A the matrix of the variational
+        equation, parameter columns included), in [0.01, 2]: each Taylor step is
+        cut into ``ceil(h ||A||_1 / magnus_theta)`` substeps.  The error goes like
+        ``magnus_theta**6`` (sixth order); default 3/4 (SSO extremal: 1.9e-8 relative
+        to the variational STM, 5.9e-10 at 1/2, 3.2e-11 at 1/4).
     magnus_substeps : int
-        Magnus substeps per Taylor step (error ~ substeps**-6; 2 by default).
+        At least this many Magnus steps per Taylor step (default 1).
     """
 
     def __init__(
@@ -175,7 +186,8 @@ class Flow:
         max_switches: int = 100,
         stm_tol: float | None = None,
         stm_method: str = "variational",
-        magnus_substeps: int = 2,
+        magnus_theta: float = 0.75,
+        magnus_substeps: int = 1,
     ) -> None:
         if not isinstance(model, Model):
             raise InvalidInputError("model", model, "a lawden.pmp.Model")
@@ -204,10 +216,14 @@ class Flow:
             raise InvalidInputError("stm_method", stm_method, "'variational' or 'magnus'")
         if stm_method == "magnus":
             if stm_tol is not None:
-                raise InvalidInputError("stm_tol", stm_tol, "None with stm_method='magnus' (use magnus_substeps)")
-        if not (isinstance(magnus_substeps, int | np.integer) and 1 <= magnus_substeps <= 64):
-            raise InvalidInputError("magnus_substeps", magnus_substeps, "an integer in [1, 64]")
+                raise InvalidInputError("stm_tol", stm_tol, "None with stm_method='magnus' (use magnus_theta)")
+        if isinstance(magnus_theta, bool) or not (
+                isinstance(magnus_theta, float | int | np.floating | np.integer) and 0.01 <= magnus_theta <= 2.0):
+            raise InvalidInputError("magnus_theta", magnus_theta, "a number in [0.01, 2]")
         self.stm_method = stm_method
+        self.magnus_theta = float(magnus_theta)
+        if isinstance(magnus_substeps, bool) or not (isinstance(magnus_substeps, int | np.integer) and 1 <= magnus_substeps <= 64):
+            raise InvalidInputError("magnus_substeps", magnus_substeps, "an integer in [1, 64]")
         self.magnus_substeps = int(magnus_substeps)
         self._magnus = self.stm and stm_method == "magnus"
         self.compile_time = 0.0
@@ -261,16 +277,16 @@ class Flow:
         m = self.model
         if self._magnus:
             self._integrator(False)
-            _ = m._cf_jac
+            _ = m._cf_jac, self._magnus_plan()
         else:
             self._integrator(self.stm, self.stm_tol)
             if self.stm and self.stm_tol != self.tol:
                 self._integrator(False)
         _ = m._cf_rhs, m._cf_H
         if m.bang_bang:
-            _ = m._cf_S, m._cf_jump
+            _ = m._cf_S, m._cf_saltation
         if m.clamped:
-            _ = m._cf_law, m._cf_jump
+            _ = m._cf_law, m._cf_saltation
         return _time.perf_counter() - t
 
     # -- fast compiled helpers (no input checks; p is the user parameter vector) ----
@@ -365,28 +381,12 @@ class Flow:
             pars[self._np + 2] = 1.0 if events else 0.0
             ta.reset_cooldowns()
 
-    def _jump(self, z: np.ndarray, p: np.ndarray, u_minus: float, u_plus: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Saltation matrix at a switch and its parameter term; also f- - f+."""
-        n2 = self._n2
-        cf = self.model._cf_jump
-        zz = np.empty((n2, 2))
-        zz[:, 0] = z
-        zz[:, 1] = z
-        pars = np.empty((cf.nparams, 2))
-        pars[:, 0] = self._pars(p, u_minus)[: cf.nparams]
-        pars[:, 1] = self._pars(p, u_plus)[: cf.nparams]
-        out = cf(zz, pars=pars)
-        fm = out[:n2, 0]
-        df = out[:n2, 1] - fm
-        dS, dSp = out[n2 + 1 : 2 * n2 + 1, 0], out[2 * n2 + 1 :, 0]
-        den = float(dS @ fm)
-        if den == 0.0 or not np.isfinite(den):
-            raise _TangentialSwitch(den)
-        w = df / den
-        J = w[:, None] * dS[None, :]
-        J.flat[:: n2 + 1] += 1.0
-        Jp = w[:, None] * dSp[None, :]
-        return J, Jp, -df
+    def _jump(self, z: np.ndarray, p: np.ndarray, u_minus: float, u_plus: float) -> tuple[np.ndarray, np.ndarray]:
+        """Saltation matrix at a switch and its parameter term."""
+        S, den = self._saltation(z[None], [u_minus], [u_plus], p, range(self._np))
+        if den[0] == 0.0 or not np.isfinite(den[0]):
+            raise _TangentialSwitch(float(den[0]))
+        return S[0, :, : self._n2], S[0, :, self._n2 :]
 
     # -- public API ------------------------------------------------------
     def __call__(self, t0: float, z0: Any, tf: float, params: Any, u0: float | None = None) -> FlowResult:
@@ -530,16 +530,15 @@ class Flow:
                 if len(switches) > self.max_switches:
                     success, message = False, f"more than {self.max_switches} switches (chattering?)"
                     break
-                if var or rec is not None:
+                if rec is not None:  # the Magnus STM computes all the jumps at once afterwards
+                    rec.switches.append((ta.state[:n2].copy(), u, u_new))
+                if var:
                     z = ta.state[:n2].copy()
                     try:
-                        J, Jp, _ = self._jump(z, p, u, u_new)
+                        J, Jp = self._jump(z, p, u, u_new)
                     except _TangentialSwitch as e:
                         success, message = False, f"tangential switch at t = {t_now} (dS.f = {e.args[0]})"
                         break
-                    if rec is not None:
-                        rec.jumps.append((J, Jp))
-                if var:
                     M = ta.state[n2:].reshape(n2, k_var)
                     Mn = J @ M
                     if pcols:
@@ -607,83 +606,186 @@ class Flow:
                 res.dzf_dts = _dzf_dts(arc_psi, dts_cols)
         return res
 
+    def _saltation(self, zs: np.ndarray, u_minus: Sequence[float], u_plus: Sequence[float], p: np.ndarray,
+                   pcols: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+        """Saltation matrices of L switches at once (one call of ``Model._cf_saltation``).
+
+        ``zs`` (L, 2n) states at the switches, throttles (regimes) before and after.  Returns
+        ``[J, Jp]`` (L, 2n, 2n + len(pcols)) (the jump of the z columns, then its term in the
+        parameter columns ``pcols``) and ``dS . f-`` (L,) (zero or not finite: a tangential
+        switch, the matrices are then meaningless).
+        """
+        n2, npar = self._n2, self._np
+        cf = self.model._cf_saltation
+        L = zs.shape[0]
+        pars = np.empty((npar + (2 if self.model.bang_bang else 4), L))
+        pars[:npar] = p[:, None]
+        if self.model.bang_bang:
+            pars[npar] = u_minus
+            pars[npar + 1] = u_plus
+        else:
+            for k in range(L):
+                pars[npar : npar + 2, k] = _clamp_ab(u_minus[k])
+                pars[npar + 2 :, k] = _clamp_ab(u_plus[k])
+        out = cf(np.ascontiguousarray(zs.T), pars=pars[: cf.nparams])
+        S = out[:-1].T.reshape(L, n2, n2 + npar)
+        if len(pcols) < npar:
+            S = S[:, :, list(range(n2)) + [n2 + i for i in pcols]]
+        return S, out[-1]
+
+    def _magnus_plan(self) -> tuple[np.ndarray | None, np.ndarray, Any, np.ndarray, bool]:
+        """For the selected columns: rows of ``Model._cf_jac`` they use (None: all), the 0/1
+        matrix summing their magnitudes per column (for 1-norms), the compiled Magnus kernel,
+        the scatter index of those rows into the row-major top rows (2n, N), and whether the
+        kernel computes the Jacobian itself (``fused``: for small Jacobians, up to
+        ``_FUSE_MAX_OPS`` elementary operations; it then takes the states at the nodes)."""
+        plan = self.__dict__.get("_plan")
+        if plan is None:
+            m = self.model
+            n2 = self._n2
+            cols = list(range(n2)) + [n2 + i for i in self.stm_params]
+            full = m._jac_mask  # (2n, 2n + np)
+            ri, ci = np.nonzero(full)  # the cfunc's outputs, row-major
+            keep = np.isin(ci, cols)
+            pos = np.searchsorted(cols, ci[keep])  # column within the selection
+            G = np.zeros((len(cols), ri.size))
+            G[pos, np.flatnonzero(keep)] = 1.0
+            mask = np.zeros((n2, len(cols)), dtype=bool)
+            mask[ri[keep], pos] = True
+            sel = None if keep.all() else np.flatnonzero(keep)
+            fused = len(m._cf_jac.dc) <= _FUSE_MAX_OPS
+            if fused:
+                cache = _CACHE.setdefault(m, {})
+                key = ("magnus_fused", tuple(cols))
+                kern = cache.get(key)
+                if kern is None:
+                    entries = [[m._jac_rows[i][j] if full[i, j] else None for j in cols] for i in range(n2)]
+                    t = _time.perf_counter()
+                    kern = cache[key] = magnus.kernel_fused(entries, m._vars)
+                    self.compile_time += _time.perf_counter() - t
+            else:
+                t = _time.perf_counter()
+                kern = magnus.kernel(mask)
+                self.compile_time += _time.perf_counter() - t
+            plan = (sel, G, kern, np.flatnonzero(mask.ravel()), fused)
+            self.__dict__["_plan"] = plan
+        return plan
+
+    def _jac_at_nodes(self, Z: np.ndarray, arc_pars: np.ndarray, per_arc: list[int], sel: np.ndarray | None) -> np.ndarray:
+        """The used nonzeros of the Jacobian at the nodes ``Z`` (3 Ms, 2n): (nnz, 3 Ms)."""
+        An = self.model._cf_jac(np.ascontiguousarray(Z.T), pars=np.repeat(arc_pars, [3 * q for q in per_arc], axis=1))
+        return An if sel is None else An[sel]
+
     def _magnus_stm(self, res: FlowResult, rec: _Record, z0: np.ndarray, p: np.ndarray) -> None:
         """Fill ``res.stm``, ``dzf_dp``, ``dzf_dt0`` (and ``dzf_dts`` for an imposed structure)
-        from the recorded Taylor steps (sixth-order Magnus, :mod:`lawden.pmp.magnus`)."""
+        from the recorded Taylor steps (sixth-order Magnus, :mod:`lawden.pmp.magnus`; every
+        matrix as its top ``2n`` rows, see there).
+
+        Each Taylor step is cut into ``q = max(magnus_substeps, ceil(h ||A||_1 / magnus_theta))``
+        equal substeps (``||A||_1`` at the step's start; at most 64): the local error of the
+        sixth-order method grows like ``(h ||A||)^7``, and heyoka's steps already follow the
+        time scale on which ``A`` varies."""
         m = self.model
         n2 = self._n2
-        pcols = list(self.stm_params)
-        N = n2 + len(pcols)
-        cols = list(range(n2)) + [n2 + i for i in pcols]
+        pc = list(self.stm_params)
+        N = n2 + len(pc)
+        sel, G, kern, scatter, fused = self._magnus_plan()
+        links = None
+        if rec.switches:  # event-located switches: saltation (see the module docstring)
+            sw = rec.switches
+            links, den = self._saltation(np.array([s[0] for s in sw]), [s[1] for s in sw], [s[2] for s in sw], p, pc)
+            if not _all_nonzero_finite(den):
+                k = int(np.flatnonzero(~np.isfinite(den) | (den == 0.0))[0])
+                res.success = False
+                res.message = f"tangential switch at t = {res.switch_times[k]} (dS.f = {den[k]})"
+                return
         cf = m._cf_jac
-        sub = self.magnus_substeps
-        eye = np.eye(N)
-        K = len(rec.times)
-        starts = [a[1] for a in rec.arcs]
-        counts = np.diff(starts, append=K)  # Taylor steps per arc
-        per_arc = counts  # Magnus substeps per arc (no steps: none)
+        K = len(rec.tcs)
+        starts = [a[1] for a in rec.arcs] + [K]
+        counts = [b - a for a, b in zip(starts[:-1], starts[1:], strict=True)]  # Taylor steps per arc
+        per_arc = [0] * len(counts)  # Magnus substeps per arc
+        E = np.empty((0, n2, N))
         if K:
-            T = np.array(rec.times)
-            t_prev = np.empty(K)
-            t_prev[1:] = T[:-1]
-            first = [k for k, c in zip(starts, counts, strict=True) if c]
-            t_prev[first] = [a[0] for a, c in zip(rec.arcs, counts, strict=True) if c]
-            TC, H = np.array(rec.tcs), T - t_prev
-            arc_pars = np.array([a[2][: cf.nparams] for a in rec.arcs]).T
-            q = np.full(K, sub)
-
-            def coefficients(q):
-                Z, hs = magnus.taylor_nodes(TC, H, q)
-                cq = np.concatenate([[0], np.cumsum(q)])
-                per_arc = cq[np.add(starts, counts)] - cq[starts]  # substeps per arc
-                out = cf(np.ascontiguousarray(Z[:, :n2].T), pars=np.repeat(arc_pars, 3 * per_arc, axis=1))
-                A = np.zeros((hs.size, 3, N, N))
-                A[:, :, :n2, :] = out.T.reshape(hs.size, 3, n2, n2 + self._np)[..., cols]
-                return A, hs, per_arc
-
-            A, hs, per_arc = coefficients(q)
-            # Where h ||A|| is large (the Taylor step follows the state, not its linearization)
-            # subdivide that step until every substep has h ||A(mid)||_1 <= _MAGNUS_THETA.
-            w = (hs * np.abs(A[:, 1]).sum(axis=-2).max(axis=-1)).reshape(K, sub).max(axis=1)
-            if np.all(np.isfinite(w)) and w.max() > _MAGNUS_THETA:
-                q = sub * np.clip(np.ceil(w / _MAGNUS_THETA), 1, 64).astype(np.int64)
-                A, hs, per_arc = coefficients(q)
-            with np.errstate(over="ignore", invalid="ignore"):  # an exploding flow: reported below
-                E = magnus.expm_batch(magnus.magnus6(A, hs))
-        links = []
-        for J, Jp in rec.jumps:  # event-located switches: saltation (see the module docstring)
-            S = eye.copy()
-            S[:n2, :n2] = J
-            S[:n2, n2:] = Jp[:, pcols]
-            links.append(S)
-        if not res.structure_imposed:
-            # one product over every substep, the saltation matrices inserted between the arcs
-            seq = []
-            k = 0
-            for j, c in enumerate(per_arc):
-                if j and j - 1 < len(links):
-                    seq.append(links[j - 1][None])
-                if c:
-                    seq.append(E[k : k + c])
-                k += c
-            with np.errstate(over="ignore", invalid="ignore"):
-                Phi = magnus.chain(np.concatenate(seq)) if seq else eye
-        else:
-            psis, k = [], 0
-            for c in per_arc:
-                psis.append(magnus.chain(E[k : k + c]) if c else eye)
-                k += c
-            Phi = psis[0]
-            for psi in psis[1:]:
-                Phi = psi @ Phi
+            Tb = np.array(rec.t)  # Taylor step boundaries (the arcs are contiguous in time)
+            H = Tb[1:] - Tb[:-1]
+            TC = np.array(rec.tcs)
+            P1 = TC.shape[2]
+            arc_pars = np.array([a[2][: cf.nparams] for a in rec.arcs]).T  # (npar, arcs)
+            # h ||A||_1 of every Taylor step, A at its start (one batched Jacobian)
+            Am = cf(np.ascontiguousarray(TC[:, :, 0].T), pars=np.repeat(arc_pars, counts, axis=1))
+            w = (G @ np.abs(Am)).max(axis=0)
+            w *= H
+            if not math.isfinite(float(w.sum())):
+                w = np.zeros(K)  # an exploding flow: any grid (its STM is reported non-finite)
+            # substeps: ceil(h ||A||_1 / magnus_theta) per Taylor step, at least magnus_substeps
+            q = (w * (1.0 / self.magnus_theta)).astype(np.int64)
+            q += 1
+            np.maximum(q, self.magnus_substeps, out=q)
+            np.minimum(q, 64, out=q)
+            ql = q.tolist()
+            per_arc = [sum(ql[a:b]) for a, b in zip(starts[:-1], starts[1:], strict=True)]
+            Ms = sum(per_arc)
+            hs = np.repeat(H / q, q)  # substep lengths
+            q3 = 3 * q
+            idx = np.repeat(np.arange(K), q3)  # the Taylor step of each node
+            tau = np.concatenate([_NODE_FRACTIONS[k] for k in ql])  # the nodes, fractions of their step
+            tau *= np.repeat(H, q3)
+            Z = np.matmul(TC[idx], (tau[:, None] ** np.arange(P1))[:, :, None])[:, :, 0]  # (3 Ms, 2n)
+            if fused:  # the kernel evaluates the Jacobian at the nodes
+                inp = np.empty((3 * n2 + 1, Ms))
+                inp[:-1] = Z.reshape(Ms, 3 * n2).T
+                inp[-1] = hs
+                out = kern(inp, pars=np.repeat(arc_pars[: kern.nparams], per_arc, axis=1))
+            else:
+                An = self._jac_at_nodes(Z, arc_pars, per_arc, sel)
+                nnz = An.shape[0]
+                inp = np.empty((3 * nnz + 1, Ms))
+                inp[:-1].reshape(3, nnz, Ms)[...] = An.reshape(nnz, Ms, 3).transpose(2, 0, 1)
+                inp[-1] = hs
+                out = kern(inp)
+            if out[-1].max() <= magnus.KERNEL_MAX_NORM**2:  # (False for nan)
+                E = out[:-1].T.reshape(Ms, n2, N)  # a strided view, copied into place below
+            else:  # large or non-finite exponents: numpy's exponential scales and squares
+                res.extra["magnus_numpy"] = True
+                A = np.zeros((n2 * N, 3 * Ms))
+                A[scatter] = self._jac_at_nodes(Z, arc_pars, per_arc, sel) if fused else An
+                with np.errstate(over="ignore", invalid="ignore"):
+                    E = magnus.expm_batch(magnus.exponents(magnus.node_mix_columns(A, hs, n2)))
+        # the substeps' exponentials as square (N x N) matrices, the saltation matrices
+        # inserted between the arcs (free structure), then one log-depth product (per arc
+        # for an imposed structure)
+        L = 0 if links is None else len(links)
+        Q = magnus.identity_stack(E.shape[0] + L, N)
+        pos = k = 0
+        bounds = []
+        for j, c in enumerate(per_arc):
+            Q[pos : pos + c, :n2] = E[k : k + c]
+            bounds.append((pos, pos + c))
+            pos += c
+            k += c
+            if j < L:
+                Q[pos, :n2] = links[j]
+                pos += 1
+        with np.errstate(over="ignore", invalid="ignore"):  # (an exploding flow: reported below)
+            if not res.structure_imposed:
+                Phi = magnus.chain(Q) if pos else np.eye(N)
+            else:
+                psis = [magnus.chain(Q[a:b]) if b > a else np.eye(N) for a, b in bounds]
+                Phi = magnus.chain(np.array(psis))
         res.stm = Phi[:n2, :n2].copy()
-        res.dzf_dp = np.full((n2, self._np), _NAN)
-        res.dzf_dp[:, pcols] = Phi[:n2, n2:]
-        res.dzf_dt0 = -res.stm @ self._f(z0, p, res.u0 if (m.bang_bang or m.clamped) else None)
+        if len(pc) == self._np:
+            res.dzf_dp = Phi[:n2, n2:].copy()
+        else:
+            res.dzf_dp = np.full((n2, self._np), _NAN)
+            res.dzf_dp[:, pc] = Phi[:n2, n2:]
+        # dzf/dt0 = -Phi f(z0); f(z0) is the first-order Taylor coefficient of the first step
+        f0 = rec.tcs[0][:, 1] if K and counts[0] else self._f(z0, p, res.u0 if (m.bang_bang or m.clamped) else None)
+        res.dzf_dt0 = -(res.stm @ f0)
         if res.structure_imposed:
             res.dzf_dts = _dzf_dts([psi[:n2, :n2] for psi in psis], rec.dts_cols)
         res.extra["stm_method"] = "magnus"
-        if not np.all(np.isfinite(res.stm)):
+        res.extra["magnus_substeps"] = int(sum(per_arc))
+        if not np.isfinite(res.stm).all():
             # the STM overflows (a flow that grazes a singularity): the flow itself is kept
             res.extra["stm_nonfinite"] = True
             log.debug("Magnus STM not finite (max |z| on the way too large?): res.stm has inf/nan")
@@ -739,24 +841,28 @@ def _dzf_dts(arc_psis: list[np.ndarray], dts_cols: list[np.ndarray]) -> np.ndarr
 
 
 class _Record:
-    """Taylor steps of a plain flow (heyoka step callback), for the Magnus STM: flat lists of
-    step end times and coefficients, and per arc its start time, first step and parameters."""
+    """Taylor steps of a plain flow (heyoka step callback), for the Magnus STM: the step
+    boundary times (the first arc's start, then every step's end) and coefficients, per arc
+    its start time, first step and parameters, and the state and throttles at each
+    event-located switch."""
 
-    __slots__ = ("times", "tcs", "arcs", "jumps", "dts_cols", "_tc")
+    __slots__ = ("t", "tcs", "arcs", "switches", "dts_cols", "_tc")
 
     def __init__(self) -> None:
-        self.times: list[float] = []
+        self.t: list[float] = []
         self.tcs: list[np.ndarray] = []
         self.arcs: list[tuple[float, int, np.ndarray]] = []
-        self.jumps: list[tuple[np.ndarray, np.ndarray]] = []
+        self.switches: list[tuple[np.ndarray, float, float]] = []  # (z, u-, u+)
         self.dts_cols: list[np.ndarray] = []
 
     def start_arc(self, ta: Any) -> None:
         self._tc = ta.tc  # a view on heyoka's buffer, rewritten by every step
-        self.arcs.append((ta.time, len(self.times), ta.pars.copy()))
+        if not self.t:
+            self.t.append(ta.time)
+        self.arcs.append((ta.time, len(self.tcs), ta.pars.copy()))
 
     def __call__(self, ta: Any) -> bool:  # heyoka calls this after every step
-        self.times.append(ta.time)
+        self.t.append(ta.time)
         self.tcs.append(self._tc.copy())
         return True
 
@@ -800,6 +906,11 @@ def _stm_selection(model: Model, stm: Any) -> tuple[tuple[int, ...] | None, tupl
     if not zc and not pc:
         raise InvalidInputError("stm", stm, "a non-empty selection")
     return tuple(sorted(zc)), tuple(sorted(pc))
+
+
+def _all_nonzero_finite(x: np.ndarray) -> bool:
+    """Every entry of a short array finite and nonzero (no numpy call per check)."""
+    return all(v != 0.0 and math.isfinite(v) for v in x.tolist())
 
 
 class _TangentialSwitch(Exception):

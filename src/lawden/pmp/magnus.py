@@ -11,7 +11,7 @@ step (the coefficients it computes to take the step), so :class:`~lawden.pmp.Flo
 with ``stm_method="magnus"`` records those coefficients during the plain flow and
 this module integrates the variational equation along them with the sixth-order
 Magnus method of Blanes, Casas & Ros (BIT 40, 2000; Blanes, Casas, Oteo & Ros,
-Phys. Rep. 470, 2009, eq. 253), on ``substeps`` equal substeps of each Taylor step:
+Phys. Rep. 470, 2009, eq. 253) on its own grid (:meth:`~lawden.pmp.Flow._magnus_stm`):
 
     a1 = h A2,  a2 = sqrt(15) h (A3 - A1) / 3,  a3 = 10 h (A3 - 2 A2 + A1) / 3,
     C1 = [a1, a2],  C2 = -[a1, 2 a3 + C1] / 60,
@@ -19,77 +19,121 @@ Phys. Rep. 470, 2009, eq. 253), on ``substeps`` equal substeps of each Taylor st
     Phi(t + h) = exp(Omega) Phi(t),
 
 with ``A1, A2, A3`` the augmented matrix at the three Gauss-Legendre nodes.  All
-substeps of a flow are done at once (vectorized numpy): one batched Jacobian
-evaluation, the commutators, a batched matrix exponential and a log-depth product.
-The error is that of a sixth-order method (measured on the SSO extremal: 1.6e-7,
-2.5e-9, 2.2e-10 relative for 1, 2, 3 substeps, docs/design/engine.md), against a
-per-step cost that does not grow with the Taylor order: this is what makes an STM
-flow a small multiple of a plain flow.
+substeps of a flow are done at once: one batched evaluation of the Magnus step, then
+a log-depth product.  The step exists twice: as numpy kernels (:func:`node_mix`,
+:func:`exponents`, :func:`expm_batch`: any norm, scaling and squaring) and as one
+compiled heyoka cfunc generated from the same formulas (:func:`kernel`,
+:func:`kernel_fused`: structural zeros dropped, Taylor degree 16 without scaling, so
+valid up to ``||Omega||_F <= 1``), which does in ~30 us what the numpy kernels do in
+~150 us on the 40 substeps of the SSO extremal.  Each is tested against the other.
+
+**Top rows.**  The augmented matrices have zero bottom rows (``[[J, F_p], [0, 0]]``)
+and their exponentials and products have ``[0, I]`` there, so every function here
+works on the top ``n`` rows only: an array ``(..., n, N)`` with ``n <= N`` stands for
+the ``N x N`` matrix ``[[X], [0, 0]]`` (a coefficient matrix, an exponent) or
+``[[X], [0, I]]`` (an exponential, a product of them).  The product of two such
+matrices costs an ``(n x n) @ (n x N)`` product; with ``n == N`` (no parameter
+columns) they are ordinary square matrices.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import Any
 
+import heyoka as hy
 import numpy as np
 
-__all__ = ["GAUSS3", "taylor_nodes", "magnus6", "expm_batch", "chain"]
+__all__ = ["GAUSS3", "node_mix", "node_mix_columns", "exponents", "magnus6", "expm_batch", "identity_stack", "chain",
+           "kernel", "kernel_fused", "KERNEL_MAX_NORM"]
 
 #: Gauss-Legendre nodes on [0, 1] (three points, order 6).
 GAUSS3 = np.array([0.5 - math.sqrt(15.0) / 10.0, 0.5, 0.5 + math.sqrt(15.0) / 10.0])
-
-
-def taylor_nodes(tcs: np.ndarray, h: np.ndarray, substeps: int | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Evaluate Taylor steps at the Gauss nodes of their substeps.
-
-    Parameters
-    ----------
-    tcs : ndarray (K, nv, P + 1)
-        Taylor coefficients of K steps (heyoka's ``ta.tc`` after each step), the
-        expansion about each step's start.
-    h : ndarray (K,)
-        Step lengths (the last step of an arc may be cut short by an event).
-    substeps : int or ndarray of int (K,)
-        Equal substeps per Taylor step (one count for all, or one per step).
-
-    Returns
-    -------
-    Z : ndarray (M * 3, nv)
-        The state at the nodes, chronological (M = total number of substeps).
-    hs : ndarray (M,)
-        The substep lengths.
-    """
-    K, nv, _ = tcs.shape
-    q = np.broadcast_to(np.asarray(substeps, dtype=np.int64), (K,))
-    if np.all(q == q[0]):  # one count for all: no per-substep copy of the coefficients
-        qq = int(q[0])
-        frac = ((np.arange(qq)[:, None] + GAUSS3[None, :]) / qq).reshape(-1)  # (qq*3,)
-        return _polyval(tcs, np.multiply.outer(h, frac)).reshape(-1, nv), np.repeat(h / qq, qq)
-    step = np.repeat(np.arange(K), q)  # the Taylor step of each substep
-    j = np.arange(step.size) - np.repeat(np.cumsum(q) - q, q)  # index within its step
-    hs = h[step] / q[step]
-    tau = (j * hs)[:, None] + hs[:, None] * GAUSS3[None, :]  # (M, 3), from the step's start
-    return _polyval(tcs[step], tau).reshape(-1, nv), hs
-
-
-def _polyval(tcs: np.ndarray, tau: np.ndarray) -> np.ndarray:
-    """``sum_d tcs[s, :, d] tau[s, g]**d``: (S, nv, P+1) coefficients at (S, G) times -> (S, G, nv)."""
-    S, G = tau.shape
-    P1 = tcs.shape[2]
-    V = np.empty((S, G, P1))
-    V[:, :, 0] = 1.0
-    np.cumprod(np.broadcast_to(tau[:, :, None], (S, G, P1 - 1)), axis=2, out=V[:, :, 1:])
-    return np.matmul(V, tcs.transpose(0, 2, 1))
-
-
-def _comm(X: np.ndarray, Y: np.ndarray) -> np.ndarray:
-    return X @ Y - Y @ X
 
 
 # [a1, a2, a3] = h * _NODE_MIX @ [A1, A2, A3] (Blanes, Casas & Ros 2000, sixth order)
 _NODE_MIX = np.array([[0.0, 1.0, 0.0],
                       [-math.sqrt(15.0) / 3.0, 0.0, math.sqrt(15.0) / 3.0],
                       [10.0 / 3.0, -20.0 / 3.0, 10.0 / 3.0]])
+# The six combinations of (a1, a2, a3) that :func:`exponents` uses, scalar factors folded in:
+# u1 = a1, u2 = a2, u3 = 2 a3, u4 = (-20 a1 - a3) / 240, u5 = a1 + a3 / 12, u6 = a1 / 60.
+_U_OF_A = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 2.0],
+                    [-20.0 / 240.0, 0.0, -1.0 / 240.0], [1.0, 0.0, 1.0 / 12.0], [1.0 / 60.0, 0.0, 0.0]])
+_MIX6 = _U_OF_A @ _NODE_MIX
+
+
+def node_mix(A: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """The combinations :func:`exponents` takes, from the coefficient matrix at the Gauss nodes.
+
+    Parameters
+    ----------
+    A : ndarray (M, 3, n, N)
+        The coefficient matrix (top rows) at the three Gauss nodes of each of M substeps.
+    h : ndarray (M,)
+        Substep lengths.
+
+    Returns
+    -------
+    ndarray (M, 6, n, N)
+    """
+    M, _, n, N = A.shape
+    return np.matmul(_MIX6, A.reshape(M, 3, n * N) * h[:, None, None]).reshape(M, 6, n, N)
+
+
+def node_mix_columns(A: np.ndarray, h: np.ndarray, n: int) -> np.ndarray:
+    """:func:`node_mix` for the layout of a batched cfunc: one column per node.
+
+    Parameters
+    ----------
+    A : ndarray (n * N, 3 * M)
+        Row-major entries of the coefficient matrix's top rows, column ``3 k + g`` at the
+        Gauss node ``g`` of substep ``k``.
+    h : ndarray (M,)
+        Substep lengths.
+    n : int
+        Rows.
+
+    Returns
+    -------
+    ndarray (M, 6, n, N)
+    """
+    nN, M3 = A.shape
+    M = M3 // 3
+    B = np.multiply(A.T, np.repeat(h, 3)[:, None])  # (3 M, nN), each node scaled by its h
+    return np.matmul(_MIX6, B.reshape(M, 3, nN)).reshape(M, 6, n, nN // n)
+
+
+def _comm(X: np.ndarray, Y: np.ndarray, out: np.ndarray, tmp: np.ndarray) -> np.ndarray:
+    """Top rows of ``[X, Y]`` for top-row stacks (M, n, N), into ``out`` (``tmp``: scratch)."""
+    n = X.shape[-2]
+    np.matmul(X[..., :n], Y, out=out)
+    np.matmul(Y[..., :n], X, out=tmp)
+    out -= tmp
+    return out
+
+
+def exponents(u: np.ndarray) -> np.ndarray:
+    """Sixth-order Magnus exponents from :func:`node_mix`'s combinations (M, 6, n, N)
+    (overwritten).
+
+    Returns
+    -------
+    ndarray (M, n, N)
+        ``Omega`` of each substep (top rows; ``Phi_{k+1} = exp(Omega_k) Phi_k``).
+    """
+    u1, u2, u3, u4, u5, u6 = (u[:, r] for r in range(6))
+    shape = u1.shape
+    tmp = np.empty(shape)
+    C1 = _comm(u1, u2, np.empty(shape), tmp)
+    u3 += C1  # X = 2 a3 + C1
+    C2 = _comm(u3, u6, np.empty(shape), tmp)  # [X, a1] / 60
+    C2 += u2
+    C1 *= 1.0 / 240.0
+    u4 += C1  # (-20 a1 - a3 + C1) / 240
+    Om = _comm(u4, C2, C1, tmp)
+    Om += u5
+    return Om
 
 
 def magnus6(A: np.ndarray, h: np.ndarray) -> np.ndarray:
@@ -97,73 +141,235 @@ def magnus6(A: np.ndarray, h: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    A : ndarray (M, 3, N, N)
-        The coefficient matrix at the three Gauss nodes of each of M substeps.
+    A : ndarray (M, 3, n, N)
+        The coefficient matrix (top rows, ``n <= N``) at the three Gauss nodes of each of
+        M substeps.
     h : ndarray (M,)
         Substep lengths.
 
     Returns
     -------
-    ndarray (M, N, N)
+    ndarray (M, n, N)
         ``Omega`` of each substep (``Phi_{k+1} = exp(Omega_k) Phi_k``).
     """
-    M, _, N, _ = A.shape
-    a = (_NODE_MIX @ A.reshape(M, 3, N * N)).reshape(M, 3, N, N)
-    a *= h[:, None, None, None]
-    a1, a2, a3 = a[:, 0], a[:, 1], a[:, 2]
-    C1 = _comm(a1, a2)
-    X = C1 + 2.0 * a3
-    C2 = _comm(X, a1)  # = 60 * (-[a1, 2 a3 + C1] / 60)
-    C2 /= 60.0
-    C2 += a2
-    X = C1 - a3
-    X -= 20.0 * a1
-    Om = _comm(X, C2)
-    Om /= 240.0
-    Om += a1
-    Om += a3 / 12.0
-    return Om
+    return exponents(node_mix(A, h))
 
 
-# exp(X) = B0 + X4 (B1 + X4 (B2 + X4 B3)), B_i = sum_j X^j / (4 i + j)! (Paterson-Stockmeyer,
-# Taylor degree 15: truncation 0.5**16 / 16! = 7e-19 at ||X||_1 <= 1/2)
-_PS = np.array([[1.0 / math.factorial(4 * i + j) for j in range(4)] for i in range(4)])
+def _horner_table(degree: int) -> np.ndarray:
+    """Paterson-Stockmeyer blocks of ``exp(X) = I + sum_{j=1}^{degree} X^j / j!`` (degree a
+    multiple of 4): row i holds 1/(4 i + j)! for X^j, j = 1..4, so that with
+    ``R_i = sum_j row_i[j] X^j`` the polynomial is ``I + R_0 + X^4 (R_1 + X^4 (R_2 + ...))``."""
+    return np.array([[1.0 / math.factorial(4 * i + j) for j in range(1, 5)] for i in range(degree // 4)])
+
+
+# Taylor degree 12 up to a 1-norm of 1/2 (truncation 0.5**13 / 13! = 2e-14), degree 16 up to 1
+# (1 / 17! = 3e-15), beyond that degree 16 after scaling by 2**-s and s squarings.
+_PS12, _PS16 = _horner_table(12), _horner_table(16)
 
 
 def expm_batch(Om: np.ndarray) -> np.ndarray:
-    """Matrix exponentials of a stack ``Om`` (M, N, N).
+    """Matrix exponentials of a stack.
 
-    Taylor degree 15 (Paterson-Stockmeyer, six products) after scaling every
-    matrix to a 1-norm <= 1/2 (one common squaring count), then squaring:
-    truncation below 1e-18 relative.
+    Parameters
+    ----------
+    Om : ndarray (M, n, N)
+        Top rows of the exponents ``[[Om], [0, 0]]`` (``n == N``: plain square matrices).
+
+    Returns
+    -------
+    ndarray (M, n, N)
+        Top rows of ``exp([[Om], [0, 0]]) = [[E], [0, I]]``.
+
+    Notes
+    -----
+    Taylor polynomial by Paterson-Stockmeyer (``X^2, X^3, X^4``, then Horner in ``X^4``),
+    degree 12 when every 1-norm is <= 1/2 (five products), else degree 16 (six) after
+    scaling to a 1-norm <= 1 by one common ``2**-s``, then ``s`` squarings: truncation
+    below 1e-13 relative.
     """
-    M, N, _ = Om.shape
-    nrm = float(np.abs(Om).sum(axis=-2).max()) if Om.size else 0.0
-    s = max(0, math.ceil(math.log2(nrm / 0.5))) if nrm > 0.5 else 0
-    X = Om / (2.0**s) if s else Om
-    X2 = X @ X
-    X3 = X2 @ X
-    X4 = X2 @ X2
-    P = np.empty((4, M, N, N))
-    P[0] = np.eye(N)
-    P[1], P[2], P[3] = X, X2, X3
-    B = np.tensordot(_PS, P, axes=(1, 0))  # (4, M, N, N)
-    E = B[2] + X4 @ B[3]
-    E = B[1] + X4 @ E
-    E = B[0] + X4 @ E
+    M, n, N = Om.shape
+    nrm = float((np.ones((1, n)) @ np.abs(Om)).max()) if Om.size else 0.0
+    s = max(0, math.ceil(math.log2(nrm))) if nrm > 1.0 else 0
+    table = _PS12 if nrm <= 0.5 else _PS16
+    P = np.empty((4, M, n, N))
+    X = P[0]
+    np.multiply(Om, 2.0**-s, out=X)
+    np.matmul(X[..., :n], X, out=P[1])
+    np.matmul(X[..., :n], P[1], out=P[2])
+    np.matmul(P[1][..., :n], P[1], out=P[3])
+    R = np.matmul(table, P.reshape(4, -1)).reshape(-1, M, n, N)
+    X4 = P[3][..., :n]
+    W = R[-1]
+    for i in range(len(table) - 2, -1, -1):
+        W = np.matmul(X4, W, out=P[1] if W is not P[1] else P[2])
+        W += R[i]
+    W.reshape(M, n * N)[:, : n * (N + 1) : N + 1] += 1.0  # + I
     for _ in range(s):
-        E = E @ E
-    return E
+        E2 = np.matmul(W[..., :n], W)
+        E2[..., n:] += W[..., n:]
+        W = E2
+    return W
+
+
+_IDENTITY: dict[int, np.ndarray] = {}
+
+
+def identity_stack(M: int, N: int) -> np.ndarray:
+    """A fresh stack of ``2**ceil(log2(M))`` (N, N) identities, for :func:`chain`:
+    fill the first M (the identities left after them do not change the product)."""
+    size = 1 << max(0, (M - 1).bit_length())
+    t = _IDENTITY.get(N)
+    if t is None or t.shape[0] < size:
+        t = np.zeros((max(size, 64), N, N))
+        t[:, range(N), range(N)] = 1.0
+        _IDENTITY[N] = t
+    return t[:size].copy()
 
 
 def chain(E: np.ndarray) -> np.ndarray:
-    """Ordered product ``E[M-1] @ ... @ E[0]`` of a stack (M, N, N), in log2(M) batched steps."""
+    """Ordered product ``E[M-1] @ ... @ E[0]`` of a stack (M, N, N), in log2(M) batched steps
+    (fastest for M a power of two, see :func:`identity_stack`)."""
     if E.shape[0] == 0:
         raise ValueError("chain of no matrices")
     while E.shape[0] > 1:
-        if E.shape[0] % 2:
-            last = E[-1:]
-            E = np.concatenate([E[1:-1:2] @ E[0:-1:2], last])
-        else:
-            E = E[1::2] @ E[0::2]
+        k = E.shape[0] // 2
+        C = np.matmul(E[1 : 2 * k : 2], E[0 : 2 * k : 2])
+        if E.shape[0] % 2:  # the odd one out joins the last pair
+            C[-1] = E[-1] @ C[-1]
+        E = C
     return E[0]
+
+
+# -- the compiled kernel ---------------------------------------------------------------------
+# One heyoka cfunc does, for every substep at once (batch over the columns), what node_mix,
+# exponents and expm_batch do with numpy: it is generated from the sparsity pattern of the
+# coefficient matrix (structural zeros dropped), so its only inputs are the nonzero entries.
+
+_KERNELS: dict[tuple, Any] = {}
+#: Largest Frobenius norm of Omega the kernel's Taylor polynomial (degree 16, no scaling)
+#: accepts (truncation 1/17! = 3e-15); beyond it :func:`magnus_exp` falls back to numpy.
+KERNEL_MAX_NORM = 1.0
+
+
+def _sym_mul(X: list, Y: list, n: int, N: int) -> list:
+    """Top rows of ``[[X],[0]] @ [[Y],[0 or I]]`` restricted to the products (None = 0)."""
+    out = []
+    for i in range(n):
+        row = []
+        for j in range(N):
+            terms = [X[i][k] * Y[k][j] for k in range(n) if X[i][k] is not None and Y[k][j] is not None]
+            row.append(hy.sum(terms) if terms else None)
+        out.append(row)
+    return out
+
+
+def _sym_lin(terms: list, n: int, N: int) -> list:
+    """``sum c X`` over ``(c, X)`` pairs, entrywise (None = 0)."""
+    out = []
+    for i in range(n):
+        row = []
+        for j in range(N):
+            t = [c * X[i][j] for c, X in terms if X[i][j] is not None and c != 0.0]
+            row.append(None if not t else (t[0] if len(t) == 1 else hy.sum(t)))
+        out.append(row)
+    return out
+
+
+def _sym_comm(X: list, Y: list, n: int, N: int) -> list:
+    return _sym_lin([(1.0, _sym_mul(X, Y, n, N)), (-1.0, _sym_mul(Y, X, n, N))], n, N)
+
+
+def _kernel_outputs(A: list, h: Any, n: int, N: int) -> list:
+    """Expressions of one Magnus step: the top rows of ``exp(Omega)`` (row-major) and
+    ``||Omega||_F**2``, from the coefficient matrix at the three Gauss nodes ``A[g]``
+    (nested lists (n, N) of expressions, None = 0) and the substep length ``h``."""
+    Ah = [[[None if e is None else e * h for e in row] for row in Ag] for Ag in A]
+    u = [_sym_lin([(c, Ah[g]) for g, c in enumerate(row)], n, N) for row in _MIX6]
+    u1, u2, u3, u4, u5, u6 = u
+    C1 = _sym_comm(u1, u2, n, N)
+    X = _sym_lin([(1.0, u3), (1.0, C1)], n, N)
+    C2 = _sym_lin([(1.0, _sym_comm(X, u6, n, N)), (1.0, u2)], n, N)
+    Y = _sym_lin([(1.0, u4), (1.0 / 240.0, C1)], n, N)
+    Om = _sym_lin([(1.0, _sym_comm(Y, C2, n, N)), (1.0, u5)], n, N)
+    # exp(Om) = I + R0 + X4 (R1 + X4 (R2 + X4 R3)), Paterson-Stockmeyer, degree 16
+    P1 = Om
+    P2 = _sym_mul(P1, P1, n, N)
+    P3 = _sym_mul(P1, P2, n, N)
+    P4 = _sym_mul(P2, P2, n, N)
+    R = [_sym_lin([(c, Pk) for c, Pk in zip(row, (P1, P2, P3, P4), strict=True)], n, N) for row in _PS16]
+    W = R[-1]
+    for Ri in R[-2::-1]:
+        W = _sym_lin([(1.0, _sym_mul(P4, W, n, N)), (1.0, Ri)], n, N)
+    outs = []
+    for i in range(n):
+        for j in range(N):
+            e = W[i][j]
+            if i == j:
+                e = 1.0 + e if e is not None else hy.expression(1.0)
+            outs.append(e if e is not None else hy.expression(0.0))
+    sq = [Om[i][j] * Om[i][j] for i in range(n) for j in range(N) if Om[i][j] is not None]
+    outs.append(hy.sum(sq) if sq else hy.expression(0.0))
+    return outs
+
+
+def kernel(mask: np.ndarray, compact_mode: bool = True) -> Any:
+    """The compiled Magnus step for coefficient matrices with the nonzero pattern ``mask``.
+
+    Parameters
+    ----------
+    mask : ndarray of bool (n, N)
+        Entries of the top rows that can be nonzero.
+    compact_mode : bool
+        heyoka compact mode.
+
+    Returns
+    -------
+    heyoka cfunc
+        Inputs ``(3 nnz + 1, M)``: the nonzero entries (row-major) at Gauss node 0, then 1,
+        then 2, then the substep length ``h``.  Outputs ``(n N + 1, M)``: the top rows of
+        ``exp(Omega)`` (row-major) and ``||Omega||_F**2``.  Taylor degree 16 without scaling:
+        valid while ``||Omega||_F <= KERNEL_MAX_NORM``.
+    """
+    mask = np.asarray(mask, dtype=bool)
+    n, N = mask.shape
+    key = (n, N, mask.tobytes(), bool(compact_mode))
+    cf = _KERNELS.get(key)
+    if cf is not None:
+        return cf
+    nz = list(zip(*np.nonzero(mask), strict=True))
+    vs = hy.make_vars(*[f"a{g}_{i}_{j}" for g in range(3) for i, j in nz], "h")
+    A = []
+    for g in range(3):
+        Ag: list = [[None] * N for _ in range(n)]
+        for k, (i, j) in enumerate(nz):
+            Ag[i][j] = vs[g * len(nz) + k]
+        A.append(Ag)
+    cf = hy.cfunc(_kernel_outputs(A, vs[-1], n, N), list(vs), compact_mode=compact_mode)
+    _KERNELS[key] = cf
+    return cf
+
+
+def kernel_fused(entries: list, variables: Sequence[Any], compact_mode: bool = True) -> Any:
+    """The compiled Magnus step with the coefficient matrix computed inside.
+
+    Parameters
+    ----------
+    entries : nested list (n, N) of heyoka expressions or None (= 0)
+        The coefficient matrix's top rows as expressions of ``variables`` (and runtime
+        parameters ``hy.par[i]``, passed per column as ``pars``).
+    variables : sequence of heyoka variables (nv,)
+
+    Returns
+    -------
+    heyoka cfunc
+        Inputs ``(3 nv + 1, M)``: the variables at Gauss node 0, then 1, then 2, then ``h``;
+        outputs as :func:`kernel`'s.  Not cached here (the caller keeps it with its model).
+    """
+    n, N = len(entries), len(entries[0])
+    names = [str(v) for v in variables]
+    vs = hy.make_vars(*[f"{nm}__g{g}" for g in range(3) for nm in names], "h")
+    A = []
+    for g in range(3):
+        sub = {nm: vs[g * len(names) + k] for k, nm in enumerate(names)}
+        A.append([[None if e is None else hy.subs(e, sub) for e in row] for row in entries])
+    return hy.cfunc(_kernel_outputs(A, vs[-1], n, N), list(vs), compact_mode=compact_mode)

@@ -277,26 +277,50 @@ class Model:
     @functools.cached_property
     def _cf_S_grad(self) -> Any:
         """:attr:`_event_grad` compiled alone (non-compact: the ascent shootings call it per switch
-        and per residual, twice as fast as the compact :attr:`_cf_jump`)."""
+        and per residual)."""
         outs = self._event_grad
         return None if outs is None else hy.cfunc(outs, list(self._vars))
 
     @functools.cached_property
-    def _cf_jump(self) -> Any:
-        """The RHS (2n) then the event expression, its gradient w.r.t. z (2n) and the user params
-        (np), in one function: a switch evaluates it on two columns (throttle before, after)."""
+    def _cf_saltation(self) -> Any:
+        """The saltation matrix of a switch, ``[I 0] + (f+ - f-) [dS/dz, dS/dp] / (dS/dz . f-)``
+        (row-major, ``2n (2n + np)``), then ``dS/dz . f-`` (zero: a tangential switch), in one
+        function of z: ``f-`` with the mode parameters before the switch (``par[np..np+k-1]``,
+        the throttle or the clamped law's regime code), ``f+`` with those after
+        (``par[np+k..np+2k-1]``); ``S`` is the switching function (bang-bang) or the throttle
+        law (clamped), neither of which depends on the mode."""
         grad = self._event_grad
         if grad is None:
             return None
-        return hy.cfunc(list(self._rhs_int) + grad, list(self._vars), compact_mode=True)  # once per switch
+        n2, npar = 2 * self.n, self.n_params
+        k = 1 if self.bang_bang else 2
+        fm = list(self._rhs_int)
+        fp = [hy.subs(e, {hy.par[npar + j]: hy.par[npar + k + j] for j in range(k)}) for e in fm]
+        dS = grad[1:]  # dS/dz (2n), dS/dp (np)
+        den = hy.sum([g * f for g, f in zip(dS[:n2], fm, strict=True)])
+        outs = []
+        for i in range(n2):
+            c = (fp[i] - fm[i]) / den
+            outs += [c * g + 1.0 if j == i else c * g for j, g in enumerate(dS)]
+        return hy.cfunc(outs + [den], list(self._vars), compact_mode=True)  # once per flow
+
+    @functools.cached_property
+    def _jac_mask(self) -> np.ndarray:
+        """Structural nonzeros of ``d rhs / d (z, user params)``, bool (2n, 2n + np)."""
+        return np.array([[not _is_zero(e) for e in row] for row in self._jac_rows])
+
+    @functools.cached_property
+    def _jac_rows(self) -> list[list[Any]]:
+        args = list(self._vars) + [hy.par[i] for i in range(self.n_params)]
+        return hy.diff_tensors(list(self._rhs_int), diff_args=args, diff_order=1).jacobian
 
     @functools.cached_property
     def _cf_jac(self) -> Any:
-        """Row-major ``d rhs / d (z, user params)``: ``2n (2n + np)`` outputs, evaluated with the
-        integrator's parameter vector (throttle included).  Used by the Magnus STM."""
-        args = list(self._vars) + [hy.par[i] for i in range(self.n_params)]
-        jac = hy.diff_tensors(list(self._rhs_int), diff_args=args, diff_order=1).jacobian
-        outs = [e for row in jac for e in row]
+        """The structural nonzeros of ``d rhs / d (z, user params)`` (row-major, see
+        :attr:`_jac_mask`), evaluated with the integrator's parameter vector (throttle
+        included).  Used by the Magnus STM."""
+        outs = [e for row, mrow in zip(self._jac_rows, self._jac_mask, strict=True)
+                for e, nz in zip(row, mrow, strict=True) if nz]
         # compact mode keeps the compile time of large Jacobians (MEE, minimum time) in seconds
         return hy.cfunc(outs, list(self._vars), compact_mode=True)
 
@@ -370,6 +394,11 @@ class Model:
     def rhs_fn(self, z: Any, params: Any, u: float | None = None) -> np.ndarray:
         """``dz/dt`` (2n,) or (2n, N); ``u=None`` on a bang-bang model means the sign of S."""
         return self._at_throttle(self._cf_rhs, z, params, u)
+
+
+def _is_zero(e: Any) -> bool:
+    """An expression that is the number 0 (a structural zero of a derivative)."""
+    return e == hy.expression(0.0)
 
 
 def _clamp_ab(u: float | None) -> tuple[float, float]:
