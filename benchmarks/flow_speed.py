@@ -13,6 +13,10 @@ rate is printed too.  heyoka keeps compiled code in an on-disk cache (``~/.cache
 second run compiles in a fraction of a second; ``--cold`` disables that cache for this process
 (true compile times).
 
+The Magnus rows are measured twice: in the interleave of every flow above, and against the
+plain flow alone (the variational integrators' large compiled codes, run in between, evict
+the caches a Magnus flow uses; a shooting alternates plain and STM flows of one model).
+
 Run: ``.venv/bin/python benchmarks/flow_speed.py [--cold]`` (targets: >= 1000 flows/s warm,
 STM flow <= 3x plain, compile <= 3 s).
 """
@@ -180,6 +184,15 @@ def main():
                        ("mag0.25", "full 10x13, Magnus, theta 1/4")):
         print(f"CPU time, {label:29s}: {cpu[key] * 1e6:9.1f} us -> ratio {cpu[key] / c0:5.2f} x plain (target <= 3)"
               f"  STM rel. diff {stm_err[key]:.1e}")
+    # The Magnus STM against the plain flow alone: the interleave above runs seven variational
+    # integrators (large compiled codes) between two Magnus flows, which evicts the caches a
+    # Magnus flow uses; a shooting alternates plain and STM flows of one model only.
+    cpu_m = cpu_cost({"plain": plain, **{k: f for k, f in mag.items()}}, (0.0, z0, tf, p), reps=25)
+    for k, f in mag.items():
+        label = f"Magnus theta {k}" + (" (default)" if k == 0.75 else "")
+        print(f"CPU time, plain vs {label:19s} only: {cpu_m[k] * 1e6:9.1f} us -> ratio {cpu_m[k] / cpu_m['plain']:5.2f} x "
+              f"plain ({cpu_m['plain'] * 1e6:.1f} us; target <= 3), {f(0.0, z0, tf, p).extra['magnus_substeps']} Magnus "
+              f"steps, STM rel. diff {stm_err[f'mag{k}']:.1e}")
     print(f"peer scipy DOP853 + event on S         : {dt_peer * 1e6:9.1f} us -> lawden plain is {dt_peer / dt_plain:6.1f} x faster")
     print(f"  |zf(DOP853) - zf(lawden)|_inf        : {np.max(np.abs(z_peer - r.zf)):.2e} (scaled units)")
 
@@ -204,6 +217,12 @@ def main():
     assert c.success and np.allclose(c.x, a.x, rtol=1e-10, atol=0)
     print(f"shooting solve, stm='costate' + stm_tol=1e-9 : {dt_l * 1e3:6.2f} ms ({c.nfev} plain + {c.njev} STM flows, "
           f"same solution to {np.max(np.abs(c.x / a.x - 1)):.1e})")
+    sf_m = ShootingFunction(mag[0.75], 0.0, z0, [5, 7, 8, 9], tf, p, pieces)
+    dt_m = timeit(lambda: solve_shooting(sf_m, y0, jac=True), min_time=1.0, min_n=5)
+    d = solve_shooting(sf_m, y0, jac=True)
+    assert d.success and np.allclose(d.x, a.x, rtol=1e-10, atol=0)
+    print(f"shooting solve, Magnus STM every call (jac=True) : {dt_m * 1e3:6.2f} ms ({d.nfev} STM flows, "
+          f"same solution to {np.max(np.abs(d.x / a.x - 1)):.1e})")
 
 
 if __name__ == "__main__":

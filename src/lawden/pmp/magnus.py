@@ -23,9 +23,9 @@ substeps of a flow are done at once: one batched evaluation of the Magnus step, 
 a log-depth product.  The step exists twice: as numpy kernels (:func:`node_mix`,
 :func:`exponents`, :func:`expm_batch`: any norm, scaling and squaring) and as one
 compiled heyoka cfunc generated from the same formulas (:func:`kernel`,
-:func:`kernel_fused`: structural zeros dropped, Taylor degree 16 without scaling, so
+:func:`kernel_fused`: structural zeros dropped, Taylor degree 12 without scaling, so
 valid up to ``||Omega||_F <= 1``), which does in ~30 us what the numpy kernels do in
-~150 us on the 40 substeps of the SSO extremal.  Each is tested against the other.
+~150 us on the ~40 substeps of the SSO extremal.  Each is tested against the other.
 
 **Top rows.**  The augmented matrices have zero bottom rows (``[[J, F_p], [0, 0]]``)
 and their exponentials and products have ``[0, I]`` there, so every function here
@@ -246,8 +246,10 @@ def chain(E: np.ndarray) -> np.ndarray:
 # coefficient matrix (structural zeros dropped), so its only inputs are the nonzero entries.
 
 _KERNELS: dict[tuple, Any] = {}
-#: Largest Frobenius norm of Omega the kernel's Taylor polynomial (degree 16, no scaling)
-#: accepts (truncation 1/17! = 3e-15); beyond it :func:`magnus_exp` falls back to numpy.
+#: Largest Frobenius norm of Omega the kernel's Taylor polynomial (degree 12, no scaling)
+#: accepts: truncation <= ||Omega||**13 / 13! <= 1.6e-10 relative, below the sixth-order
+#: Magnus error wherever the norms come near it (h ||A|| ~ 1); beyond it the flow falls back
+#: to numpy's :func:`expm_batch` (scaling and squaring).
 KERNEL_MAX_NORM = 1.0
 
 
@@ -291,12 +293,12 @@ def _kernel_outputs(A: list, h: Any, n: int, N: int) -> list:
     C2 = _sym_lin([(1.0, _sym_comm(X, u6, n, N)), (1.0, u2)], n, N)
     Y = _sym_lin([(1.0, u4), (1.0 / 240.0, C1)], n, N)
     Om = _sym_lin([(1.0, _sym_comm(Y, C2, n, N)), (1.0, u5)], n, N)
-    # exp(Om) = I + R0 + X4 (R1 + X4 (R2 + X4 R3)), Paterson-Stockmeyer, degree 16
+    # exp(Om) = I + R0 + X4 (R1 + X4 R2), Paterson-Stockmeyer, degree 12
     P1 = Om
     P2 = _sym_mul(P1, P1, n, N)
     P3 = _sym_mul(P1, P2, n, N)
     P4 = _sym_mul(P2, P2, n, N)
-    R = [_sym_lin([(c, Pk) for c, Pk in zip(row, (P1, P2, P3, P4), strict=True)], n, N) for row in _PS16]
+    R = [_sym_lin([(c, Pk) for c, Pk in zip(row, (P1, P2, P3, P4), strict=True)], n, N) for row in _PS12]
     W = R[-1]
     for Ri in R[-2::-1]:
         W = _sym_lin([(1.0, _sym_mul(P4, W, n, N)), (1.0, Ri)], n, N)
@@ -327,7 +329,7 @@ def kernel(mask: np.ndarray, compact_mode: bool = True) -> Any:
     heyoka cfunc
         Inputs ``(3 nnz + 1, M)``: the nonzero entries (row-major) at Gauss node 0, then 1,
         then 2, then the substep length ``h``.  Outputs ``(n N + 1, M)``: the top rows of
-        ``exp(Omega)`` (row-major) and ``||Omega||_F**2``.  Taylor degree 16 without scaling:
+        ``exp(Omega)`` (row-major) and ``||Omega||_F**2``.  Taylor degree 12 without scaling:
         valid while ``||Omega||_F <= KERNEL_MAX_NORM``.
     """
     mask = np.asarray(mask, dtype=bool)
