@@ -314,7 +314,7 @@ def _kernel_outputs(A: list, h: Any, n: int, N: int) -> list:
     return outs
 
 
-def kernel(mask: np.ndarray, compact_mode: bool = True) -> Any:
+def kernel(mask: np.ndarray, compact_mode: bool = True, opt_level: int = 1) -> Any:
     """The compiled Magnus step for coefficient matrices with the nonzero pattern ``mask``.
 
     Parameters
@@ -323,6 +323,10 @@ def kernel(mask: np.ndarray, compact_mode: bool = True) -> Any:
         Entries of the top rows that can be nonzero.
     compact_mode : bool
         heyoka compact mode.
+    opt_level : int
+        LLVM optimization level.  The defaults (compact, level 1) compile the polar model's
+        fused kernel in 1.3 s cold, against 2.3 s at level 3, and run as fast (32 vs 29 us for
+        41 substeps); non-compact at level 1: 1.7 s, 19 us.
 
     Returns
     -------
@@ -334,7 +338,7 @@ def kernel(mask: np.ndarray, compact_mode: bool = True) -> Any:
     """
     mask = np.asarray(mask, dtype=bool)
     n, N = mask.shape
-    key = (n, N, mask.tobytes(), bool(compact_mode))
+    key = (n, N, mask.tobytes(), bool(compact_mode), int(opt_level))
     cf = _KERNELS.get(key)
     if cf is not None:
         return cf
@@ -346,12 +350,12 @@ def kernel(mask: np.ndarray, compact_mode: bool = True) -> Any:
         for k, (i, j) in enumerate(nz):
             Ag[i][j] = vs[g * len(nz) + k]
         A.append(Ag)
-    cf = hy.cfunc(_kernel_outputs(A, vs[-1], n, N), list(vs), compact_mode=compact_mode)
+    cf = hy.cfunc(_kernel_outputs(A, vs[-1], n, N), list(vs), compact_mode=compact_mode, opt_level=opt_level)
     _KERNELS[key] = cf
     return cf
 
 
-def kernel_fused(entries: list, variables: Sequence[Any], compact_mode: bool = True) -> Any:
+def kernel_fused(entries: list, variables: Sequence[Any], compact_mode: bool = True, opt_level: int = 1) -> Any:
     """The compiled Magnus step with the coefficient matrix computed inside.
 
     Parameters
@@ -360,6 +364,8 @@ def kernel_fused(entries: list, variables: Sequence[Any], compact_mode: bool = T
         The coefficient matrix's top rows as expressions of ``variables`` (and runtime
         parameters ``hy.par[i]``, passed per column as ``pars``).
     variables : sequence of heyoka variables (nv,)
+    compact_mode, opt_level
+        As :func:`kernel`'s.
 
     Returns
     -------
@@ -374,4 +380,4 @@ def kernel_fused(entries: list, variables: Sequence[Any], compact_mode: bool = T
     for g in range(3):
         sub = {nm: vs[g * len(names) + k] for k, nm in enumerate(names)}
         A.append([[None if e is None else hy.subs(e, sub) for e in row] for row in entries])
-    return hy.cfunc(_kernel_outputs(A, vs[-1], n, N), list(vs), compact_mode=compact_mode)
+    return hy.cfunc(_kernel_outputs(A, vs[-1], n, N), list(vs), compact_mode=compact_mode, opt_level=opt_level)
