@@ -159,9 +159,9 @@ class Flow:
         selection, ``stm_tol``).  ``"magnus"``: the plain flow records its
         Taylor steps and the variational equation is integrated along them by
         the sixth-order Magnus method (:mod:`lawden.pmp.magnus`, one compiled
-        kernel per model and column selection): about 3x the cost of a plain
-        flow on the SSO extremal, accurate to about 3e-9 relative there with the
-        default ``magnus_theta`` (docs/design/engine.md).  ``res.stm`` is then
+        kernel per model and column selection): 2.9x the cost of a plain flow
+        on the SSO extremal, accurate to 2e-8 relative there with the default
+        ``magnus_theta`` (docs/design/engine.md).  ``res.stm`` is then
         always complete (every ``z`` column, whatever the selection); the
         parameter columns are those selected (the others ``nan``), and each
         costs a little (the linear system grows by one per parameter).  An STM

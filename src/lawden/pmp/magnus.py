@@ -11,7 +11,8 @@ step (the coefficients it computes to take the step), so :class:`~lawden.pmp.Flo
 with ``stm_method="magnus"`` records those coefficients during the plain flow and
 this module integrates the variational equation along them with the sixth-order
 Magnus method of Blanes, Casas & Ros (BIT 40, 2000; Blanes, Casas, Oteo & Ros,
-Phys. Rep. 470, 2009, eq. 253) on its own grid (:meth:`~lawden.pmp.Flow._magnus_stm`):
+Phys. Rep. 470, 2009, eq. 253) on equal substeps of every Taylor step, their number set by
+``h ||A||_1`` (``Flow._magnus_stm``):
 
     a1 = h A2,  a2 = sqrt(15) h (A3 - A1) / 3,  a3 = 10 h (A3 - 2 A2 + A1) / 3,
     C1 = [a1, a2],  C2 = -[a1, 2 a3 + C1] / 60,
