@@ -700,7 +700,7 @@ class Flow:
                 res.message = f"tangential switch at t = {res.switch_times[k]} (dS.f = {den[k]})"
                 return
         cf = m._cf_jac
-        K = len(rec.tcs)
+        K = rec.k
         starts = [a[1] for a in rec.arcs] + [K]
         counts = [b - a for a, b in zip(starts[:-1], starts[1:], strict=True)]  # Taylor steps per arc
         per_arc = [0] * len(counts)  # Magnus substeps per arc
@@ -708,7 +708,7 @@ class Flow:
         if K:
             Tb = np.array(rec.t)  # Taylor step boundaries (the arcs are contiguous in time)
             H = Tb[1:] - Tb[:-1]
-            TC = np.array(rec.tcs)
+            TC = rec.tcs
             P1 = TC.shape[2]
             arc_pars = np.array([a[2][: cf.nparams] for a in rec.arcs]).T  # (npar, arcs)
             # h ||A||_1 of every Taylor step, A at its start (one batched Jacobian)
@@ -779,7 +779,7 @@ class Flow:
             res.dzf_dp = np.full((n2, self._np), _NAN)
             res.dzf_dp[:, pc] = Phi[:n2, n2:]
         # dzf/dt0 = -Phi f(z0); f(z0) is the first-order Taylor coefficient of the first step
-        f0 = rec.tcs[0][:, 1] if K and counts[0] else self._f(z0, p, res.u0 if (m.bang_bang or m.clamped) else None)
+        f0 = TC[0, :, 1] if K and counts[0] else self._f(z0, p, res.u0 if (m.bang_bang or m.clamped) else None)
         res.dzf_dt0 = -(res.stm @ f0)
         if res.structure_imposed:
             res.dzf_dts = _dzf_dts([psi[:n2, :n2] for psi in psis], rec.dts_cols)
@@ -842,28 +842,39 @@ def _dzf_dts(arc_psis: list[np.ndarray], dts_cols: list[np.ndarray]) -> np.ndarr
 
 class _Record:
     """Taylor steps of a plain flow (heyoka step callback), for the Magnus STM: the step
-    boundary times (the first arc's start, then every step's end) and coefficients, per arc
-    its start time, first step and parameters, and the state and throttles at each
-    event-located switch."""
+    boundary times (the first arc's start, then every step's end), the coefficients of every
+    step in one growing buffer, per arc its start time, first step and parameters, and the
+    state and throttles at each event-located switch."""
 
-    __slots__ = ("t", "tcs", "arcs", "switches", "dts_cols", "_tc")
+    __slots__ = ("t", "buf", "k", "arcs", "switches", "dts_cols", "_tc")
 
     def __init__(self) -> None:
         self.t: list[float] = []
-        self.tcs: list[np.ndarray] = []
+        self.buf: np.ndarray | None = None  # (capacity, nv, order + 1)
+        self.k = 0  # steps recorded
         self.arcs: list[tuple[float, int, np.ndarray]] = []
         self.switches: list[tuple[np.ndarray, float, float]] = []  # (z, u-, u+)
         self.dts_cols: list[np.ndarray] = []
 
+    @property
+    def tcs(self) -> np.ndarray:
+        """The recorded coefficients (K, nv, order + 1)."""
+        return self.buf[: self.k] if self.buf is not None else np.zeros((0, 0, 0))
+
     def start_arc(self, ta: Any) -> None:
         self._tc = ta.tc  # a view on heyoka's buffer, rewritten by every step
-        if not self.t:
+        if self.buf is None:
             self.t.append(ta.time)
-        self.arcs.append((ta.time, len(self.tcs), ta.pars.copy()))
+            self.buf = np.empty((64,) + self._tc.shape)
+        self.arcs.append((ta.time, self.k, ta.pars.copy()))
 
     def __call__(self, ta: Any) -> bool:  # heyoka calls this after every step
+        k = self.k
+        if k == self.buf.shape[0]:
+            self.buf = np.concatenate([self.buf, np.empty_like(self.buf)])
+        self.buf[k] = self._tc
+        self.k = k + 1
         self.t.append(ta.time)
-        self.tcs.append(self._tc.copy())
         return True
 
 
