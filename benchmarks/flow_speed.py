@@ -182,7 +182,8 @@ def main():
                        ("loose4", "4 unknowns, stm_tol=1e-6"), ("nc", "same, compact_mode=False"),
                        ("mag0.75", "full 10x13, Magnus (default 3/4)"), ("mag0.5", "full 10x13, Magnus, theta 1/2"),
                        ("mag0.25", "full 10x13, Magnus, theta 1/4")):
-        print(f"CPU time, {label:29s}: {cpu[key] * 1e6:9.1f} us -> ratio {cpu[key] / c0:5.2f} x plain (target <= 3)"
+        tag = "all flows interleaved; see below" if key.startswith("mag") else "target <= 3"
+        print(f"CPU time, {label:29s}: {cpu[key] * 1e6:9.1f} us -> ratio {cpu[key] / c0:5.2f} x plain ({tag})"
               f"  STM rel. diff {stm_err[key]:.1e}")
     # The Magnus STM against the plain flow alone: the interleave above runs seven variational
     # integrators (large compiled codes) between two Magnus flows, which evicts the caches a
