@@ -204,23 +204,30 @@ def test_kernel_equals_the_numpy_magnus_step():
         assert np.allclose(out[-1], (Om**2).sum(axis=(1, 2)), rtol=1e-13)
 
 
-def test_fused_kernel_evaluates_the_jacobian_itself():
-    """The polar model's kernel (Jacobian inside) against the Jacobian cfunc + numpy step."""
+def test_fused_kernel_evaluates_the_polynomials_and_the_jacobian_itself():
+    """The polar model's kernel (Taylor polynomials and Jacobian inside) against numpy node
+    evaluation + the Jacobian cfunc + the numpy Magnus step, on random cubic polynomials
+    (order 3) about the SSO initial state: 6 substeps of lengths 0.05, from 0, 0.05, ..."""
     m = polar_model()
-    n2, N = 10, 13
+    n2, N, P1 = 10, 13, 4
     full = m._jac_mask
     entries = [[m._jac_rows[i][j] if full[i, j] else None for j in range(N)] for i in range(n2)]
-    k = mg.kernel_fused(entries, m._vars)
+    k = mg.kernel_fused(entries, m._vars, P1 - 1)
     c = load_reference()["costate0_scaled"]
     z = np.array([1.0, 0.0, 0.86, 0.035, 1.0, c["lam_r"], 0.0, c["lam_v"], c["lam_gamma"], c["lam_m"]])
     rng = np.random.default_rng(2)
-    Z = z[None, :] * (1.0 + 0.01 * rng.normal(size=(3 * 6, n2)))  # 6 substeps, 3 nodes each
+    tc = np.zeros((n2, P1))
+    tc[:, 0] = z
+    tc[:, 1:] = 0.05 * rng.normal(size=(n2, P1 - 1))
     h = np.full(6, 0.05)
+    t0 = 0.05 * np.arange(6)
     pars = np.repeat(np.r_[0.4885, 0.5669, 1.0, 1.0][: m._cf_jac.nparams, None], 6, axis=1)
-    inp = np.empty((3 * n2 + 1, 6))
-    inp[:-1] = Z.reshape(6, 3 * n2).T
-    inp[-1] = h
-    out = k(inp, pars=pars)
+    inp = np.empty((n2 * P1 + 2, 6))
+    inp[: n2 * P1] = tc.reshape(-1)[:, None]
+    inp[-2], inp[-1] = t0, h
+    out = k(inp, pars=pars[: k.nparams])
+    tau = (t0[:, None] + mg.GAUSS3[None, :] * h[:, None]).reshape(-1)  # (18,) node times
+    Z = (tau[:, None] ** np.arange(P1)) @ tc.T  # (18, n2)
     J = np.zeros((n2 * N, 18))
     J[np.flatnonzero(full.ravel())] = m._cf_jac(np.ascontiguousarray(Z.T), pars=np.repeat(pars, 3, axis=1))
     E_np = mg.expm_batch(mg.exponents(mg.node_mix_columns(J, h, n2)))

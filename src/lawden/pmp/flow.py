@@ -655,13 +655,14 @@ class Flow:
             sel = None if keep.all() else np.flatnonzero(keep)
             fused = len(m._cf_jac.dc) <= _FUSE_MAX_OPS
             if fused:
+                order = self._integrator(False).order
                 cache = _CACHE.setdefault(m, {})
-                key = ("magnus_fused", tuple(cols))
+                key = ("magnus_fused", tuple(cols), order)
                 kern = cache.get(key)
                 if kern is None:
                     entries = [[m._jac_rows[i][j] if full[i, j] else None for j in cols] for i in range(n2)]
                     t = _time.perf_counter()
-                    kern = cache[key] = magnus.kernel_fused(entries, m._vars)
+                    kern = cache[key] = magnus.kernel_fused(entries, m._vars, order)
                     self.compile_time += _time.perf_counter() - t
             else:
                 t = _time.perf_counter()
@@ -670,6 +671,14 @@ class Flow:
             plan = (sel, G, kern, np.flatnonzero(mask.ravel()), fused)
             self.__dict__["_plan"] = plan
         return plan
+
+    @staticmethod
+    def _nodes(TC: np.ndarray, step: np.ndarray, q: np.ndarray, ql: list[int], H: np.ndarray, P1: int) -> np.ndarray:
+        """The states (3 Ms, 2n) at the Gauss nodes of the substeps (``q`` per Taylor step)."""
+        idx = np.repeat(step, 3)  # the Taylor step of each node
+        tau = np.concatenate([_NODE_FRACTIONS[k] for k in ql])  # the nodes, fractions of their step
+        tau *= np.repeat(H, 3 * q)
+        return np.matmul(TC[idx], (tau[:, None] ** np.arange(P1))[:, :, None])[:, :, 0]
 
     def _jac_at_nodes(self, Z: np.ndarray, arc_pars: np.ndarray, per_arc: list[int], sel: np.ndarray | None) -> np.ndarray:
         """The used nonzeros of the Jacobian at the nodes ``Z`` (3 Ms, 2n): (nnz, 3 Ms)."""
@@ -726,18 +735,16 @@ class Flow:
             per_arc = [sum(ql[a:b]) for a, b in zip(starts[:-1], starts[1:], strict=True)]
             Ms = sum(per_arc)
             hs = np.repeat(H / q, q)  # substep lengths
-            q3 = 3 * q
-            idx = np.repeat(np.arange(K), q3)  # the Taylor step of each node
-            tau = np.concatenate([_NODE_FRACTIONS[k] for k in ql])  # the nodes, fractions of their step
-            tau *= np.repeat(H, q3)
-            Z = np.matmul(TC[idx], (tau[:, None] ** np.arange(P1))[:, :, None])[:, :, 0]  # (3 Ms, 2n)
-            if fused:  # the kernel evaluates the Jacobian at the nodes
-                inp = np.empty((3 * n2 + 1, Ms))
-                inp[:-1] = Z.reshape(Ms, 3 * n2).T
-                inp[-1] = hs
+            step = np.repeat(np.arange(K), q)  # the Taylor step of each substep
+            if fused:  # the kernel evaluates the polynomials and the Jacobian at the nodes
+                nc = n2 * P1
+                inp = np.empty((nc + 2, Ms))
+                np.take(TC.reshape(K, nc).T, step, axis=1, out=inp[:nc])
+                np.multiply(np.arange(Ms) - np.repeat(np.cumsum(q) - q, q), hs, out=inp[nc])
+                inp[nc + 1] = hs
                 out = kern(inp, pars=np.repeat(arc_pars[: kern.nparams], per_arc, axis=1))
             else:
-                An = self._jac_at_nodes(Z, arc_pars, per_arc, sel)
+                An = self._jac_at_nodes(self._nodes(TC, step, q, ql, H, P1), arc_pars, per_arc, sel)
                 nnz = An.shape[0]
                 inp = np.empty((3 * nnz + 1, Ms))
                 inp[:-1].reshape(3, nnz, Ms)[...] = An.reshape(nnz, Ms, 3).transpose(2, 0, 1)
@@ -748,7 +755,7 @@ class Flow:
             else:  # large or non-finite exponents: numpy's exponential scales and squares
                 res.extra["magnus_numpy"] = True
                 A = np.zeros((n2 * N, 3 * Ms))
-                A[scatter] = self._jac_at_nodes(Z, arc_pars, per_arc, sel) if fused else An
+                A[scatter] = self._jac_at_nodes(self._nodes(TC, step, q, ql, H, P1), arc_pars, per_arc, sel) if fused else An
                 with np.errstate(over="ignore", invalid="ignore"):
                     E = magnus.expm_batch(magnus.exponents(magnus.node_mix_columns(A, hs, n2)))
         # the substeps' exponentials as square (N x N) matrices, the saltation matrices

@@ -356,8 +356,10 @@ def kernel(mask: np.ndarray, compact_mode: bool = True, opt_level: int = 1) -> A
     return cf
 
 
-def kernel_fused(entries: list, variables: Sequence[Any], compact_mode: bool = True, opt_level: int = 1) -> Any:
-    """The compiled Magnus step with the coefficient matrix computed inside.
+def kernel_fused(entries: list, variables: Sequence[Any], order: int, compact_mode: bool = True,
+                 opt_level: int = 1) -> Any:
+    """The compiled Magnus step with the states at the nodes and the coefficient matrix
+    computed inside.
 
     Parameters
     ----------
@@ -365,20 +367,33 @@ def kernel_fused(entries: list, variables: Sequence[Any], compact_mode: bool = T
         The coefficient matrix's top rows as expressions of ``variables`` (and runtime
         parameters ``hy.par[i]``, passed per column as ``pars``).
     variables : sequence of heyoka variables (nv,)
+    order : int
+        Order of the Taylor polynomials (heyoka's ``ta.order``).
     compact_mode, opt_level
         As :func:`kernel`'s.
 
     Returns
     -------
     heyoka cfunc
-        Inputs ``(3 nv + 1, M)``: the variables at Gauss node 0, then 1, then 2, then ``h``;
-        outputs as :func:`kernel`'s.  Not cached here (the caller keeps it with its model).
+        Inputs ``(nv (order + 1) + 2, M)``: the Taylor coefficients of the substep's Taylor
+        step (row-major ``(nv, order + 1)``, heyoka's ``ta.tc``), the substep's start from
+        the step's start, and its length ``h``; outputs as :func:`kernel`'s.  Not cached here
+        (the caller keeps it with its model).
     """
     n, N = len(entries), len(entries[0])
     names = [str(v) for v in variables]
-    vs = hy.make_vars(*[f"{nm}__g{g}" for g in range(3) for nm in names], "h")
+    P1 = int(order) + 1
+    vs = hy.make_vars(*[f"c_{nm}_{d}" for nm in names for d in range(P1)], "t0", "h")
+    t0, h = vs[-2], vs[-1]
     A = []
     for g in range(3):
-        sub = {nm: vs[g * len(names) + k] for k, nm in enumerate(names)}
+        tau = t0 + float(GAUSS3[g]) * h
+        sub = {}
+        for k, nm in enumerate(names):  # Horner
+            c = vs[k * P1 : (k + 1) * P1]
+            e = c[-1]
+            for d in range(P1 - 2, -1, -1):
+                e = e * tau + c[d]
+            sub[nm] = e
         A.append([[None if e is None else hy.subs(e, sub) for e in row] for row in entries])
-    return hy.cfunc(_kernel_outputs(A, vs[-1], n, N), list(vs), compact_mode=compact_mode, opt_level=opt_level)
+    return hy.cfunc(_kernel_outputs(A, h, n, N), list(vs), compact_mode=compact_mode, opt_level=opt_level)
