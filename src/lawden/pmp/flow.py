@@ -159,8 +159,8 @@ class Flow:
         selection, ``stm_tol``).  ``"magnus"``: the plain flow records its
         Taylor steps and the variational equation is integrated along them by
         the sixth-order Magnus method (:mod:`lawden.pmp.magnus`, one compiled
-        kernel per model and column selection): 2.9x the cost of a plain flow
-        on the SSO extremal, accurate to 2e-8 relative there with the default
+        kernel per model and column selection): 2.7-2.8x the cost of a plain
+        flow on the SSO extremal, accurate to 2e-8 relative there with the default
         ``magnus_theta`` (docs/design/engine.md).  ``res.stm`` is then
         always complete (every ``z`` column, whatever the selection); the
         parameter columns are those selected (the others ``nan``), and each

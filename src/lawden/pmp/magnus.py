@@ -25,8 +25,9 @@ a log-depth product.  The step exists twice: as numpy kernels (:func:`node_mix`,
 :func:`exponents`, :func:`expm_batch`: any norm, scaling and squaring) and as one
 compiled heyoka cfunc generated from the same formulas (:func:`kernel`,
 :func:`kernel_fused`: structural zeros dropped, Taylor degree 12 without scaling, so
-valid up to ``||Omega||_F <= 1``), which does in ~30 us what the numpy kernels do in
-~150 us on the ~40 substeps of the SSO extremal.  Each is tested against the other.
+valid up to ``||Omega||_F <= 1``; the fused one also evaluates the Taylor polynomials at
+the nodes and the Jacobian there), which does in ~35 us what numpy does in ~190 us on the
+41 substeps of the SSO extremal.  Each is tested against the other.
 
 **Top rows.**  The augmented matrices have zero bottom rows (``[[J, F_p], [0, 0]]``)
 and their exponentials and products have ``[0, I]`` there, so every function here
