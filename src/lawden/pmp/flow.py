@@ -19,6 +19,9 @@ dependence on the unknowns) is applied in place to the integrated columns::
     D+   = (I + (f+ - f-) dS^T / (dS . f-)) D-  + (f+ - f-) S_p^T / (dS . f-)
 
 so ``res.stm`` is the exact derivative ``dz(tf)/dz(t0)`` across structure.
+With ``stm_method="magnus"`` the plain flow records its Taylor steps instead and the STM
+is integrated along them afterwards by a sixth-order Magnus method, in one call of a
+compiled kernel (:mod:`lawden.pmp.magnus`; about 2.7x a plain flow, 2e-8 relative).
 
 The integrators are compiled once per (model, tol, STM selection, compact
 mode) and kept: a call only sets time, state and parameters in place.  A flow
