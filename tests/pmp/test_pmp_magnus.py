@@ -112,6 +112,9 @@ def test_invalid_options_are_named():
     for bad in (0.0, 3.0, "0.5", float("nan")):
         with pytest.raises(InvalidInputError, match="magnus_theta"):
             Flow(m, stm=True, stm_method="magnus", magnus_theta=bad)
+    for bad in (0, 65, 1.5, True):
+        with pytest.raises(InvalidInputError, match="magnus_substeps"):
+            Flow(m, stm=True, stm_method="magnus", magnus_substeps=bad)
     with pytest.raises(InvalidInputError, match="stm_tol"):
         Flow(m, stm=True, stm_method="magnus", stm_tol=1e-6)
 
