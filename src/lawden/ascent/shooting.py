@@ -251,14 +251,8 @@ class SwitchedShooting(StructuredShooting):
         prm = self.prm
         if self.chain_arcs:
             return self._call_chained(z0, ts, tf, prm, m)
-        try:
-            res = self.flow.with_structure(0.0, z0, ts, tf, prm, self.u0)
-        except Exception:  # tangential switch or integration failure: reject the point
-            if not self.reject_flow_errors:
-                raise
-            return rejected(m)
-        self.nflows += 1
-        if not res.success:
+        res = self._imposed_flow(self.flow, 0.0, z0, ts, tf, prm, self.u0)
+        if res is None:
             return rejected(m)
         zf = res.zf
         F, J = np.zeros(m), np.zeros((m, m))
@@ -279,6 +273,20 @@ class SwitchedShooting(StructuredShooting):
         return F, J
 
 
+    def _imposed_flow(self, flow: Any, t0: float, z0: np.ndarray, ts: Any, tf: float, prm: np.ndarray,
+                      u0: float) -> Any:
+        """``flow.with_structure(t0, z0, ts, tf, prm, u0)`` counted in ``nflows``, or None for a
+        point to reject: an unsuccessful flow, or one that raised (a tangential switch, an
+        integration failure) when ``reject_flow_errors`` (otherwise the error propagates)."""
+        try:
+            r = flow.with_structure(t0, z0, ts, tf, prm, u0)
+        except Exception:
+            if not self.reject_flow_errors:
+                raise
+            return None
+        self.nflows += 1
+        return r if r.success else None
+
     #: flow arc by arc (one propagation per arc) and take the switch states and their
     #: sensitivities from the chain, instead of re-flowing each prefix ``[0, ts_j]``
     chain_arcs: bool = False
@@ -298,14 +306,8 @@ class SwitchedShooting(StructuredShooting):
         psis, zsw, fms, dfs = [], [], [], []
         last = None
         for i in range(k + 1):
-            try:
-                r = self.flow.with_structure(edges[i], z, (), edges[i + 1], prm, u)
-            except Exception:
-                if not self.reject_flow_errors:
-                    raise
-                return rejected(m)
-            self.nflows += 1
-            if not r.success:
+            r = self._imposed_flow(self.flow, edges[i], z, (), edges[i + 1], prm, u)
+            if r is None:
                 return rejected(m)
             psis.append(r.stm)
             z = r.zf
@@ -361,14 +363,8 @@ class SwitchedShooting(StructuredShooting):
         u = self.u0
         zsw = []
         for i in range(k + 1):
-            try:
-                r = flow.with_structure(edges[i], z, (), edges[i + 1], prm, u)
-            except Exception:
-                if not self.reject_flow_errors:
-                    raise
-                return rejected(m)[0]
-            self.nflows += 1
-            if not r.success:
+            r = self._imposed_flow(flow, edges[i], z, (), edges[i + 1], prm, u)
+            if r is None:
                 return rejected(m)[0]
             z = r.zf
             if i < k:
